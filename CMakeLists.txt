@@ -1,0 +1,19 @@
+# Top-level build: every part of Exemplar, binaries into build/bin.
+cmake_minimum_required(VERSION 3.20)
+project(exemplar VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+# The project .venv (tools/bootstrap.sh); its python draws the plots.
+set(EXEMPLAR_VENV ${CMAKE_SOURCE_DIR}/.venv CACHE PATH "Project Python venv")
+
+add_subdirectory(host)
+enable_testing()
+add_subdirectory(tests/host)

@@ -1,0 +1,33 @@
+# Exemplar: the two commands a newcomer needs are `make demo` and `make test`.
+# Every target bootstraps what is missing first (tools/bootstrap.sh).
+BUILD ?= build
+JOBS  ?= $(shell nproc)
+VENV  := $(CURDIR)/.venv
+PY    := $(VENV)/bin/python
+OUT   ?= out/demo
+
+.PHONY: all bootstrap configure build test demo bench clean
+
+all: build
+
+bootstrap:
+	@tools/bootstrap.sh
+
+configure: bootstrap
+	@cmake -S . -B $(BUILD) -G Ninja -DEXEMPLAR_VENV=$(VENV) >/dev/null
+
+build: configure
+	@cmake --build $(BUILD) -j $(JOBS)
+
+test: build
+	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+	@$(PY) -m pytest -q tests/python
+
+demo: build
+	@tools/demo.sh $(OUT)
+
+bench: build
+	@$(BUILD)/bin/exemplar-bench-regions
+
+clean:
+	rm -rf $(BUILD) out

@@ -1,0 +1,30 @@
+# host/: the offline planner library (exemplar_host), its CLI and its benchmark.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 2.1 REQUIRED)
+find_library(QHULL_R_LIB qhull_r REQUIRED)
+find_path(QHULL_R_INCLUDE libqhull_r/libqhull_r.h REQUIRED)
+
+add_library(exemplar_host STATIC
+  src/object.cpp
+  src/geometry.cpp
+  src/hull.cpp
+  src/role_lp.cpp
+  src/task.cpp
+  src/region_planner.cpp
+  src/problem_json.cpp
+  src/sweep.cpp)
+target_include_directories(exemplar_host PUBLIC include PRIVATE src ${QHULL_R_INCLUDE})
+target_link_libraries(exemplar_host PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE ${QHULL_R_LIB})
+target_compile_options(exemplar_host PRIVATE -Wall -Wextra -Wpedantic -Werror)
+set_target_properties(exemplar_host PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_executable(exemplar-plan cli/main.cpp cli/cli_util.cpp)
+target_link_libraries(exemplar-plan PRIVATE exemplar_host CLI11::CLI11)
+target_compile_definitions(exemplar-plan PRIVATE EXEMPLAR_PYTHON="${EXEMPLAR_VENV}/bin/python")
+target_compile_options(exemplar-plan PRIVATE -Wall -Wextra -Werror)
+
+add_executable(exemplar-bench-regions bench/bench_regions.cpp)
+target_include_directories(exemplar-bench-regions PRIVATE src)
+target_link_libraries(exemplar-bench-regions PRIVATE exemplar_host)
+target_compile_definitions(exemplar-bench-regions PRIVATE EXEMPLAR_DATA="${CMAKE_SOURCE_DIR}/data")

@@ -1,0 +1,12 @@
+# GoogleTest unit and property tests of the host planner library.
+find_package(GTest REQUIRED)
+add_executable(exemplar-host-tests
+  test_object.cpp
+  test_hull.cpp
+  test_regions.cpp
+  test_problem_json.cpp)
+target_include_directories(exemplar-host-tests PRIVATE ${CMAKE_SOURCE_DIR}/host/src)
+target_link_libraries(exemplar-host-tests PRIVATE exemplar_host GTest::gtest_main)
+target_compile_definitions(exemplar-host-tests PRIVATE EXEMPLAR_DATA="${CMAKE_SOURCE_DIR}/data")
+include(GoogleTest)
+gtest_discover_tests(exemplar-host-tests)
