@@ -5,15 +5,9 @@ find_package(CLI11 2.1 REQUIRED)
 find_library(QHULL_R_LIB qhull_r REQUIRED)
 find_path(QHULL_R_INCLUDE libqhull_r/libqhull_r.h REQUIRED)
 
-add_library(exemplar_host STATIC
-  src/object.cpp
-  src/geometry.cpp
-  src/hull.cpp
-  src/role_lp.cpp
-  src/task.cpp
-  src/region_planner.cpp
-  src/problem_json.cpp
-  src/sweep.cpp)
+# Every source of src/ belongs to the library (one job per file; see host/README.md).
+file(GLOB EXEMPLAR_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(exemplar_host STATIC ${EXEMPLAR_HOST_SOURCES})
 target_include_directories(exemplar_host PUBLIC include PRIVATE src ${QHULL_R_INCLUDE})
 target_link_libraries(exemplar_host PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE ${QHULL_R_LIB})
 target_compile_options(exemplar_host PRIVATE -Wall -Wextra -Wpedantic -Werror)
