@@ -1,0 +1,1 @@
+"""Exemplar's Python tools: plots of the planner's contact regions and parameter sweeps."""
