@@ -10,6 +10,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -137,9 +140,10 @@ int main(int argc, char** argv) {
       if (!std::isnan(from)) range.from = from;
       if (!std::isnan(to)) range.to = to;
       if (steps > 0) range.steps = steps;
-      const Json doc = run_sweep(pb, var, range, select, [](int k, int n) {
-        if (k == n || k % 10 == 0) std::fprintf(stderr, "\rsweep: %d/%d", k, n);
-        if (k == n) std::fprintf(stderr, "\n");
+      const bool tty = isatty(STDERR_FILENO);
+      const Json doc = run_sweep(pb, var, range, select, [tty](int k, int n) {
+        if (tty) std::fprintf(stderr, "\rsweep %s: %d/%d%s", k == n ? "done" : "", k, n, k == n ? "\n" : "");
+        else if (k == n || k % std::max(1, n / 4) == 0) std::fprintf(stderr, "sweep: %d/%d\n", k, n);
       });
       cli::write_json(doc, out_path);
       if (!plot_path.empty()) plot("exemplar.plot_sweep", doc, out_path, plot_path);
