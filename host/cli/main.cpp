@@ -142,7 +142,7 @@ int main(int argc, char** argv) {
       if (steps > 0) range.steps = steps;
       const bool tty = isatty(STDERR_FILENO);
       const Json doc = run_sweep(pb, var, range, select, [tty](int k, int n) {
-        if (tty) std::fprintf(stderr, "\rsweep %s: %d/%d%s", k == n ? "done" : "", k, n, k == n ? "\n" : "");
+        if (tty) std::fprintf(stderr, "\rsweep: %d/%d%s", k, n, k == n ? "\n" : "");
         else if (k == n || k % std::max(1, n / 4) == 0) std::fprintf(stderr, "sweep: %d/%d\n", k, n);
       });
       cli::write_json(doc, out_path);
