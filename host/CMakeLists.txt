@@ -2,6 +2,7 @@
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
+find_package(NLopt REQUIRED)
 find_library(QHULL_R_LIB qhull_r REQUIRED)
 find_path(QHULL_R_INCLUDE libqhull_r/libqhull_r.h REQUIRED)
 
@@ -9,9 +10,21 @@ find_path(QHULL_R_INCLUDE libqhull_r/libqhull_r.h REQUIRED)
 file(GLOB EXEMPLAR_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(exemplar_host STATIC ${EXEMPLAR_HOST_SOURCES})
 target_include_directories(exemplar_host PUBLIC include PRIVATE src ${QHULL_R_INCLUDE})
-target_link_libraries(exemplar_host PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE ${QHULL_R_LIB})
+target_link_libraries(exemplar_host PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE ${QHULL_R_LIB} NLopt::nlopt)
 target_compile_options(exemplar_host PRIVATE -Wall -Wextra -Wpedantic -Werror)
 set_target_properties(exemplar_host PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The robot (issue 3): KDL kinematics/dynamics from the URDF (NLopt, above, does the IK).
+# kdl_parser's own (catkin) config drags in rosconsole, urdf, pluginlib and an
+# ament Python step that fails outside ROS; the library and header are all we use.
+find_package(orocos_kdl REQUIRED)
+find_package(urdfdom REQUIRED)
+find_library(KDL_PARSER_LIB kdl_parser REQUIRED)
+find_path(KDL_PARSER_INCLUDE kdl_parser/kdl_parser.hpp REQUIRED)
+target_include_directories(exemplar_host SYSTEM PRIVATE ${KDL_PARSER_INCLUDE} ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(exemplar_host PRIVATE ${KDL_PARSER_LIB} ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES})
+# zlib's crc32: the plan table's CRC-32 and the robot identity (src/plan_table.cpp).
+find_package(ZLIB REQUIRED)
+target_link_libraries(exemplar_host PRIVATE ZLIB::ZLIB)
 
 add_executable(exemplar-plan cli/main.cpp cli/cli_util.cpp)
 target_link_libraries(exemplar-plan PRIVATE exemplar_host CLI11::CLI11)

@@ -1,0 +1,55 @@
+// Contact forces for one instant of a quasistatic tumble (Sec 3.4): minimise the
+// sum of hand normal forces subject to static equilibrium of the object (weight
+// through its centre of mass), hand forces in their friction cones, and the
+// ground force in its cone at the pivot. Solved with NLopt (SLSQP), then the
+// optimum is snapped onto its active constraints so equilibrium holds to rounding.
+#pragma once
+
+#include "exemplar/regions.hpp"
+
+#include <stdexcept>
+#include <vector>
+
+namespace exemplar {
+
+struct HandContact {
+  Vec2 point;   // object frame
+  Vec2 normal;  // inward unit normal, object frame
+  bool active = true;
+};
+
+struct ForceProblem {
+  const Object* object = nullptr;
+  double mass = 0;          // kg
+  double gravity = 9.81;    // m/s^2
+  double rotation = 0;      // rad about the pivot, CCW
+  std::vector<HandContact> hands;
+  double mu_hand = 0.4;     // the conservative coefficient the plan uses
+  double mu_ground = 6.0;
+};
+
+// All vectors in the world planar frame (origin at the pivot, x right, y up).
+struct ForceSolution {
+  std::vector<Vec2> hand_force;          // N, zero for inactive hands
+  std::vector<double> normal, tangential;  // N, per hand, along its normal / tangent (n rotated +90 deg)
+  Vec2 ground_force = Vec2::Zero();      // N
+  double hand_torque = 0;                // N m about the pivot, CCW positive
+  double objective = 0;                  // N, sum of hand normal forces
+  double residual = 0;                   // N (and N m), max equilibrium error
+};
+
+class ForceError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Throws ForceError when no forces satisfy the constraints.
+ForceSolution solve_contact_forces(const ForceProblem& problem);
+
+// Rotation by theta.
+inline Vec2 rotate(const Vec2& v, double theta) {
+  const double c = std::cos(theta), s = std::sin(theta);
+  return Vec2(c * v.x() - s * v.y(), s * v.x() + c * v.y());
+}
+
+}  // namespace exemplar
