@@ -28,6 +28,7 @@ demo: build
 
 bench: build
 	@$(BUILD)/bin/exemplar-bench-regions
+	@$(BUILD)/bin/exemplar-bench-plan
 
 clean:
 	rm -rf $(BUILD) out

@@ -26,12 +26,17 @@ target_link_libraries(exemplar_host PRIVATE ${KDL_PARSER_LIB} ${orocos_kdl_LIBRA
 find_package(ZLIB REQUIRED)
 target_link_libraries(exemplar_host PRIVATE ZLIB::ZLIB)
 
-add_executable(exemplar-plan cli/main.cpp cli/cli_util.cpp)
+add_executable(exemplar-plan cli/main.cpp cli/cli_util.cpp cli/cmd_plan.cpp)
 target_link_libraries(exemplar-plan PRIVATE exemplar_host CLI11::CLI11)
-target_compile_definitions(exemplar-plan PRIVATE EXEMPLAR_PYTHON="${EXEMPLAR_VENV}/bin/python")
+target_compile_definitions(exemplar-plan PRIVATE EXEMPLAR_PYTHON="${EXEMPLAR_VENV}/bin/python"
+  EXEMPLAR_DATA="${CMAKE_SOURCE_DIR}/data")
 target_compile_options(exemplar-plan PRIVATE -Wall -Wextra -Werror)
 
 add_executable(exemplar-bench-regions bench/bench_regions.cpp)
 target_include_directories(exemplar-bench-regions PRIVATE src)
 target_link_libraries(exemplar-bench-regions PRIVATE exemplar_host)
 target_compile_definitions(exemplar-bench-regions PRIVATE EXEMPLAR_DATA="${CMAKE_SOURCE_DIR}/data")
+
+add_executable(exemplar-bench-plan bench/bench_plan.cpp)
+target_link_libraries(exemplar-bench-plan PRIVATE exemplar_host)
+target_compile_definitions(exemplar-bench-plan PRIVATE EXEMPLAR_DATA="${CMAKE_SOURCE_DIR}/data")

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # make demo: the region planner on the shipped example adapted to a new object
-# (data/example_problem.json), with the paper's Fig 7-style plot and the Fig 8/9
-# sweeps, all into one output folder.
+# (data/example_problem.json) with the paper's Fig 7-style plot and the Fig 8/9
+# sweeps; then the whole plan of the shipped demonstration onto a new box (plan
+# table, Fig 3 forces, joint trajectories), all into one output folder.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 out=${1:-$root/out/demo}
@@ -15,5 +16,8 @@ for vary in aspect mu beta; do
   echo "== sweep over $vary"
   "$plan" sweep "$problem" --vary "$vary" -o "$out/sweep-$vary.json" --plot "$out/sweep-$vary.png"
 done
+echo "== plan: shipped demonstration -> 0.30 x 0.52 m, 5.4 kg box (Eq 13, forces, IK, table)"
+"$plan" plan "$root/data/demonstration.json" "$root/data/targets/box-30x52.json" -o "$out/plan.bin" --report "$out/plan"
+"$plan" inspect "$out/plan.bin" | head -n 25
 echo "== outputs in $out:"
-ls -1 "$out"
+ls -1 "$out" "$out/plan"

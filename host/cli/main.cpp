@@ -2,8 +2,12 @@
 //   regions  independent contact regions on the target (Eqs 1-12), optional plot
 //   beta     beta of every hand contact at given target points
 //   sweep    Fig 8 left / Fig 9 style parameter sweeps
+//   plan     demonstration + target -> plan table (cmd_plan.cpp)
+//   inspect  a plan table's header, checks and samples (cmd_plan.cpp)
 // Bad input: exit 2 and one line on stderr naming the field.
 #include "cli_util.hpp"
+#include "commands.hpp"
+#include "exemplar/plan_pipeline.hpp"
 #include "exemplar/problem_json.hpp"
 #include "exemplar/regions.hpp"
 #include "exemplar/sweep.hpp"
@@ -100,6 +104,9 @@ int main(int argc, char** argv) {
   sweep->add_option("--select", select_name, "Contact choice: nearest or center")
       ->check(CLI::IsMember({"nearest", "center"}));
 
+  const cli::Runner plan_cmd = cli::add_plan_command(app);
+  const cli::Runner inspect_cmd = cli::add_inspect_command(app);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -113,6 +120,8 @@ int main(int argc, char** argv) {
   const Select select = selects.at(select_name);
 
   try {
+    for (const cli::Runner& run : {plan_cmd, inspect_cmd})
+      if (const int rc = run(); rc >= 0) return rc;
     const Problem pb = load_problem(problem_path);
     if (*regions) {
       const RegionPlanner planner(pb);
@@ -150,6 +159,12 @@ int main(int argc, char** argv) {
     }
   } catch (const InputError& e) {
     std::cerr << "exemplar-plan: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const PlanError& e) {
+    std::cerr << "exemplar-plan: no plan: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const PlanFormatError& e) {
+    std::cerr << "exemplar-plan: error: plan table: " << plan_reason_name(e.reason()) << ": " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "exemplar-plan: error: " << e.what() << "\n";

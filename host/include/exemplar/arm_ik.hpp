@@ -1,0 +1,61 @@
+// Inverse kinematics over a whole trajectory (issue 3): for each sample, the
+// joint vector nearest a reference posture and the previous samples' motion
+// that puts every active hand's sphere centre on its target, within the joint
+// limits (NLopt SLSQP, analytic gradients, warm-started from the previous
+// samples). Uses the RobotModel's solvers: one solve at a time per model.
+#pragma once
+
+#include "exemplar/robot.hpp"
+
+#include <Eigen/Core>
+
+#include <stdexcept>
+#include <vector>
+
+namespace exemplar {
+
+struct HandTargets {
+  Eigen::Vector3d right = Eigen::Vector3d::Zero(), left = Eigen::Vector3d::Zero();  // world, hand centres
+  bool right_active = false, left_active = false;
+};
+
+struct IkOptions {
+  double tolerance = 1e-4;      // m: an active hand further than this from its target fails
+  // Weights, per sample (all relative to the reference's own motion):
+  double w_posture = 0.01;      // |q - q_ref|^2, per joint; the waist's x waist_factor
+  double w_smooth = 1.0;        // |q - q_prev|^2 (velocity)
+  double w_accel = 5.0;         // |q - (2 q_prev - q_prev2)|^2 (acceleration)
+  double waist_factor = 5.0;    // the waist keeps to its reference this much more than the arms
+  double limit_margin = 0.02;   // rad kept clear of every position limit (hard bound)
+  double limit_zone = 0.15;     // rad inside the margin where a soft penalty pushes off the limit
+  double w_limit = 0.05;        // weight of that penalty
+  int max_evaluations = 300;    // per sample and attempt
+  Eigen::VectorXd posture;      // reference when no trajectory is given; empty: robot.home()
+};
+
+// Thrown when some active hand cannot get within tolerance of its target.
+class IkError : public std::runtime_error {
+ public:
+  IkError(size_t sample, Hand hand, double distance, const std::string& what);
+  size_t sample;    // index into the targets
+  Hand hand;        // the hand furthest from its target
+  double distance;  // its best distance found (m)
+};
+
+class ArmIk {
+ public:
+  explicit ArmIk(const RobotModel& robot, IkOptions options = {});
+
+  // One joint vector per sample. `reference`, if given, has one joint vector
+  // per sample (e.g. the demonstrator's retimed joint trajectory) and replaces
+  // the fixed posture. The first sample starts from its reference. Throws
+  // IkError naming the first unreachable sample.
+  std::vector<Eigen::VectorXd> solve(const std::vector<HandTargets>& targets,
+                                     const std::vector<Eigen::VectorXd>* reference = nullptr) const;
+
+ private:
+  const RobotModel& robot_;
+  IkOptions options_;
+};
+
+}  // namespace exemplar

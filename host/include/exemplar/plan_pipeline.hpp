@@ -1,0 +1,82 @@
+// The whole offline plan (Sec 3.4 and the Appendix): regions -> contacts ->
+// retimed object motion (Eq 13) -> contact forces over time -> arm motion (IK)
+// -> feedforward torques (inverse dynamics + J^T f) -> the binary plan table.
+#pragma once
+
+#include "exemplar/contact_forces.hpp"
+#include "exemplar/demonstration.hpp"
+#include "exemplar/plan_table.hpp"
+#include "exemplar/regions.hpp"
+#include "exemplar/retime.hpp"
+#include "exemplar/robot.hpp"
+#include "exemplar/scene.hpp"
+
+#include <Eigen/Core>
+
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace exemplar {
+
+struct PlanOptions {
+  double rate_hz = 100;         // table sample rate
+  double mu_factor = 0.8;       // conservative hand friction = mu_factor * mu_hand
+  double beta = 0.5;            // region quality
+  Select select = Select::Nearest;
+  double clearance = 0.06;      // m: hand stand-off from its contact while inactive
+  double approach = 0.4;        // s: time to close that stand-off before activation
+  double torque_floor = 0.05;   // force/torque ratio uses |tau| >= this * m g ell
+};
+
+// A plan that cannot be made: `check` names what failed ("ground role",
+// "empty region", "forces", "ik", "joint velocity", "joint torque").
+class PlanError : public std::runtime_error {
+ public:
+  PlanError(std::string check, const std::string& what)
+      : std::runtime_error(check + ": " + what), check_(std::move(check)) {}
+  const std::string& check() const { return check_; }
+
+ private:
+  std::string check_;
+};
+
+// Contact forces of one object along a trajectory.
+struct ForceTrack {
+  const Object* object = nullptr;
+  double mass = 0;
+  std::vector<double> t, theta;              // s, rad
+  std::vector<Vec2> points, normals;         // per contact, object frame
+  std::vector<std::vector<bool>> active;     // [sample][contact]
+  std::vector<ForceSolution> forces;         // per sample
+  double t_critical = 0;                     // s, COM above the pivot
+};
+
+struct Plan {
+  Problem problem;
+  RegionResult regions;
+  Retiming retiming;
+  ForceTrack example, target;  // the demonstration's own forces (Fig 3 top) and the new plan's
+  std::vector<int> hand_of;    // per contact: 0 right, 1 left
+  std::vector<double> theta_dot;               // target rotation rate per plan sample
+  Eigen::MatrixXd q, qd, qdd, tau_id, tau_contact;  // samples x dof
+  Eigen::MatrixXd hand_force;                  // samples x 6, world (right xyz, left xyz)
+  std::vector<double> ratio[2];                // |f_h| / |box torque| (floored)
+  PlanTable table;
+  std::vector<uint8_t> bytes;
+  std::vector<double> quant_error;             // per channel, max |decoded - value|
+  std::vector<std::pair<std::string, double>> stage_ms;
+};
+
+// Throws InputError for bad input and PlanError when no plan exists.
+Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel& robot, const Scene& scene,
+               const PlanOptions& options = {});
+
+// Report documents (host/README.md): the summary, and the inputs of the
+// exemplar.plot_forces (Fig 3) and exemplar.plot_joints plots.
+Json plan_summary_json(const Plan& plan, const RobotModel& robot);
+Json plan_forces_json(const Plan& plan, const Demonstration& demo, const Target& target, double gravity);
+Json plan_joints_json(const Plan& plan, const RobotModel& robot);
+
+}  // namespace exemplar

@@ -1,0 +1,74 @@
+// The robot model for planning (issue 3): the pelvis-fixed humanoid of
+// data/robot/humanoid.urdf, read with kdl_parser, with forward kinematics and
+// Jacobians of the two hand-sphere centres, inverse dynamics (RNE) and contact
+// torques. Joint vectors are always in joints() order: waist 3, right arm 7,
+// left arm 7. KDL stays behind the pimpl; one instance is not safe to call
+// from two threads at once (its solvers keep scratch space), copies are.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace exemplar {
+
+struct JointInfo {
+  std::string name;
+  double lower, upper;  // position limits (rad)
+  double velocity;      // |qd| limit (rad/s)
+  double effort;        // |tau| limit (N m)
+};
+
+enum class Hand { Right = 0, Left = 1 };
+
+class RobotModel {
+ public:
+  // Throws InputError("robot", ...) if the file is missing or not a URDF of a
+  // pelvis-rooted robot with 17 revolute joints (3 shared by both hand chains,
+  // 7 on each) ending in r_hand / l_hand links with a sphere collision.
+  static RobotModel load(const std::string& urdf_path);
+
+  RobotModel(const RobotModel&);
+  RobotModel(RobotModel&&) noexcept;
+  RobotModel& operator=(const RobotModel&);
+  RobotModel& operator=(RobotModel&&) noexcept;
+  ~RobotModel();
+
+  size_t dof() const;
+  const std::vector<JointInfo>& joints() const;
+  int joint_index(const std::string& name) const;  // -1 if there is none
+  const std::string& name() const;                 // the URDF's robot name
+  uint32_t identity() const;                       // CRC-32 (zlib) of the URDF bytes
+  double hand_radius() const;                      // of the hand collision spheres (m)
+
+  // World position of the hand sphere's centre, and its 3 x dof Jacobian.
+  Eigen::Vector3d hand_center(const Eigen::VectorXd& q, Hand h) const;
+  Eigen::Matrix3Xd hand_jacobian(const Eigen::VectorXd& q, Hand h) const;
+
+  // Joint torques for motion (q, qd, qdd) with gravity 9.81 m/s^2 along -z and
+  // no contact (recursive Newton-Euler over the whole tree).
+  Eigen::VectorXd inverse_dynamics(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                   const Eigen::VectorXd& qdd) const;
+  // J_r^T f_right + J_l^T f_left: the torques to ADD so that each hand pushes
+  // on the object with force f (world frame, newtons, force ON the object).
+  Eigen::VectorXd contact_torques(const Eigen::VectorXd& q, const Eigen::Vector3d& f_right,
+                                  const Eigen::Vector3d& f_left) const;
+
+  // Mass and world centre of mass of the moving links (all but the pelvis).
+  double mass() const;
+  Eigen::Vector3d center_of_mass(const Eigen::VectorXd& q) const;
+
+  // The zero pose (torso upright, arms hanging) clamped into the limits. The
+  // task's ready pose is the scene's (Scene::home_pose).
+  Eigen::VectorXd home() const;
+
+ private:
+  struct Impl;
+  explicit RobotModel(std::unique_ptr<Impl>);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace exemplar

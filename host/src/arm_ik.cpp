@@ -1,0 +1,213 @@
+// ArmIk: trajectory inverse kinematics, one NLopt SLSQP problem per sample k:
+//   min  sum_i wp_i (q_i - ref_i)^2 + w_s |q - q_prev|^2 + w_a |q - q_pred|^2 + soft limits
+//   s.t. hand_center(q, h) = target_h for each active hand,   lo + margin <= q <= hi - margin
+// q_prev is the last sample and q_pred the last two extrapolated, both shifted
+// by the reference's own motion. Analytic gradients (the hand Jacobians),
+// warm-started from q_pred. A sample that fails is retried from the closest
+// reachable pose; if no pose brings the hands within tolerance, IkError names
+// the sample.
+#include "exemplar/arm_ik.hpp"
+
+#include <nlopt.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace exemplar {
+namespace {
+
+const char* hand_name(Hand h) { return h == Hand::Right ? "right" : "left"; }
+
+struct Problem {
+  const RobotModel* robot = nullptr;
+  const IkOptions* opt = nullptr;
+  Eigen::VectorXd ref, prev, pred, wp, lo, hi, zone;
+  std::vector<Hand> hands;                 // active hands, constraint order
+  std::vector<Eigen::Vector3d> targets;    // per active hand
+  double w_smooth = 0, w_accel = 0;
+  double scale = 1;                        // objective multiplier
+  bool reach_only = false;                 // objective = squared distance to targets
+};
+
+double objective(unsigned n, const double* x, double* grad, void* data) {
+  const Problem& p = *static_cast<const Problem*>(data);
+  Eigen::Map<const Eigen::VectorXd> q(x, n);
+  if (p.reach_only) {
+    double f = 0;
+    Eigen::VectorXd g = 1e-6 * (q - p.prev);  // a whisper of smoothness keeps it well posed
+    f += 0.5e-6 * (q - p.prev).squaredNorm();
+    for (size_t k = 0; k < p.hands.size(); ++k) {
+      const Eigen::Vector3d e = p.robot->hand_center(q, p.hands[k]) - p.targets[k];
+      f += e.squaredNorm();
+      if (grad) g += 2 * p.robot->hand_jacobian(q, p.hands[k]).transpose() * e;
+    }
+    if (grad) Eigen::Map<Eigen::VectorXd>(grad, n) = g;
+    return f;
+  }
+  const Eigen::VectorXd dr = q - p.ref, ds = q - p.prev, da = q - p.pred;
+  double f = (p.wp.array() * dr.array().square()).sum() + p.w_smooth * ds.squaredNorm() +
+             p.w_accel * da.squaredNorm();
+  Eigen::VectorXd g;
+  if (grad) g = 2 * (p.wp.array() * dr.array()).matrix() + 2 * p.w_smooth * ds + 2 * p.w_accel * da;
+  for (unsigned i = 0; i < n; ++i) {  // soft limits: cubic (C2, no kink) inside the zone next to each bound
+    const double z = p.zone(i);
+    if (z <= 0) continue;
+    const double below = (p.lo(i) + z - q(i)) / z, above = (q(i) - (p.hi(i) - z)) / z;
+    if (below > 0) {
+      f += p.opt->w_limit * below * below * below;
+      if (grad) g(i) -= 3 * p.opt->w_limit * below * below / z;
+    }
+    if (above > 0) {
+      f += p.opt->w_limit * above * above * above;
+      if (grad) g(i) += 3 * p.opt->w_limit * above * above / z;
+    }
+  }
+  // Scaled so that the objective's Hessian is about the identity, SLSQP's
+  // initial quasi-Newton guess: a warm-started sample then converges in a few steps.
+  if (grad) Eigen::Map<Eigen::VectorXd>(grad, n) = p.scale * g;
+  return p.scale * f;
+}
+
+void constraints(unsigned m, double* result, unsigned n, const double* x, double* grad, void* data) {
+  const Problem& p = *static_cast<const Problem*>(data);
+  Eigen::Map<const Eigen::VectorXd> q(x, n);
+  for (size_t k = 0; k < p.hands.size() && 3 * k < m; ++k) {
+    Eigen::Map<Eigen::Vector3d>(result + 3 * k) = p.robot->hand_center(q, p.hands[k]) - p.targets[k];
+    if (grad)  // row-major m x n: grad[r * n + j] = d c_r / d q_j
+      Eigen::Map<Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>>(grad + 3 * k * n, 3, n) =
+          p.robot->hand_jacobian(q, p.hands[k]);
+  }
+}
+
+// Runs SLSQP from x0 (clamped into the bounds); returns the final point.
+Eigen::VectorXd run(Problem& p, const Eigen::VectorXd& x0, int max_evaluations) {
+  const unsigned n = static_cast<unsigned>(x0.size());
+  nlopt::opt opt(nlopt::LD_SLSQP, n);
+  opt.set_lower_bounds(std::vector<double>(p.lo.data(), p.lo.data() + n));
+  opt.set_upper_bounds(std::vector<double>(p.hi.data(), p.hi.data() + n));
+  opt.set_min_objective(objective, &p);
+  if (!p.reach_only && !p.hands.empty())
+    opt.add_equality_mconstraint(constraints, &p, std::vector<double>(3 * p.hands.size(), 1e-7));
+  opt.set_xtol_abs(1e-6);
+  opt.set_ftol_abs(1e-14);
+  opt.set_maxeval(max_evaluations);
+  std::vector<double> x(n);
+  for (unsigned i = 0; i < n; ++i) x[i] = std::clamp(x0(i), p.lo(i), p.hi(i));
+  double f = 0;
+  try {
+    opt.optimize(x, f);
+  } catch (const std::exception&) {
+    // roundoff_limited and friends: x holds the last iterate; the caller checks it.
+  }
+  return Eigen::Map<Eigen::VectorXd>(x.data(), n);
+}
+
+// Largest distance from an active hand to its target, and which hand.
+std::pair<double, Hand> worst(const Problem& p, const Eigen::VectorXd& q) {
+  std::pair<double, Hand> w{0.0, Hand::Right};
+  for (size_t k = 0; k < p.hands.size(); ++k) {
+    const double d = (p.robot->hand_center(q, p.hands[k]) - p.targets[k]).norm();
+    if (d > w.first) w = {d, p.hands[k]};
+  }
+  return w;
+}
+
+bool finite(const Eigen::VectorXd& q) { return q.allFinite(); }
+
+}  // namespace
+
+IkError::IkError(size_t sample_, Hand hand_, double distance_, const std::string& what)
+    : std::runtime_error(what), sample(sample_), hand(hand_), distance(distance_) {}
+
+ArmIk::ArmIk(const RobotModel& robot, IkOptions options) : robot_(robot), options_(std::move(options)) {}
+
+std::vector<Eigen::VectorXd> ArmIk::solve(const std::vector<HandTargets>& targets,
+                                          const std::vector<Eigen::VectorXd>* reference) const {
+  const auto n = static_cast<Eigen::Index>(robot_.dof());
+  if (reference && reference->size() != targets.size())
+    throw std::invalid_argument("ArmIk: the reference has " + std::to_string(reference->size()) +
+                                " samples, the targets " + std::to_string(targets.size()));
+  const Eigen::VectorXd posture = options_.posture.size() ? options_.posture : robot_.home();
+  if (posture.size() != n) throw std::invalid_argument("ArmIk: the posture needs one angle per joint");
+
+  Problem p;
+  p.robot = &robot_;
+  p.opt = &options_;
+  p.lo.resize(n);
+  p.hi.resize(n);
+  p.zone.resize(n);
+  p.wp.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const JointInfo& j = robot_.joints()[static_cast<size_t>(i)];
+    const double margin = std::min(options_.limit_margin, 0.25 * (j.upper - j.lower));
+    p.lo(i) = j.lower + margin;
+    p.hi(i) = j.upper - margin;
+    p.zone(i) = std::min(options_.limit_zone, 0.25 * (p.hi(i) - p.lo(i)));
+    p.wp(i) = options_.w_posture * (i < 3 ? options_.waist_factor : 1.0);
+  }
+  auto clamp = [&](const Eigen::VectorXd& q) { return q.cwiseMax(p.lo).cwiseMin(p.hi); };
+
+  std::vector<Eigen::VectorXd> out;
+  out.reserve(targets.size());
+  Eigen::VectorXd ref1, ref2;  // the reference one and two samples back
+  for (size_t k = 0; k < targets.size(); ++k) {
+    const Eigen::VectorXd& r = reference ? (*reference)[k] : posture;
+    if (r.size() != n) throw std::invalid_argument("ArmIk: reference sample " + std::to_string(k) + " has the wrong size");
+    ref2 = ref1;
+    ref1 = p.ref;
+    p.ref = clamp(r);
+    // Velocity and acceleration are measured against the reference's own, so
+    // that following a moving reference does not lag. The first sample has
+    // no past: it is the pure posture solution, the state the later samples
+    // would relax to, so that they start without a transient; the second
+    // starts at rest.
+    if (k == 0) {
+      p.prev = p.pred = p.ref;
+    } else {
+      const Eigen::VectorXd v = k >= 2 ? Eigen::VectorXd(out[k - 1] - out[k - 2] - (ref1 - ref2)) : Eigen::VectorXd::Zero(n);
+      p.prev = out[k - 1] + (p.ref - ref1);
+      p.pred = p.prev + v;
+    }
+    p.w_smooth = k ? options_.w_smooth : 0.0;
+    p.w_accel = k ? options_.w_accel : 0.0;
+    p.scale = 0.5 / (p.w_smooth + p.w_accel + p.wp.mean());
+    p.hands.clear();
+    p.targets.clear();
+    if (targets[k].right_active) p.hands.push_back(Hand::Right), p.targets.push_back(targets[k].right);
+    if (targets[k].left_active) p.hands.push_back(Hand::Left), p.targets.push_back(targets[k].left);
+
+    // The first sample may be far from the reference: give it more evaluations.
+    const int evals = k ? options_.max_evaluations : 4 * options_.max_evaluations;
+    p.reach_only = false;
+    // Start from the extrapolation: nearly feasible and nearly optimal.
+    const Eigen::VectorXd x0 = clamp(p.pred);
+    Eigen::VectorXd q = run(p, x0, evals);
+    if (!finite(q) || worst(p, q).first > options_.tolerance) {
+      // Closest pose first (unconstrained, bounded), then the full problem from there.
+      p.reach_only = true;
+      const Eigen::VectorXd reach = run(p, p.prev, 4 * options_.max_evaluations);
+      p.reach_only = false;
+      const auto [d, h] = worst(p, reach);
+      if (!finite(reach) || d > options_.tolerance) {
+        std::string what = "IK unreachable at sample " + std::to_string(k) + ":";
+        const char* sep = " ";
+        for (size_t i = 0; i < p.hands.size(); ++i) {
+          const double di = (robot_.hand_center(reach, p.hands[i]) - p.targets[i]).norm();
+          if (di <= options_.tolerance) continue;
+          char mm[32];
+          std::snprintf(mm, sizeof mm, "%.0f", di * 1000);
+          what += sep + std::string(hand_name(p.hands[i])) + " hand " + mm + " mm from its contact point";
+          sep = ", ";
+        }
+        throw IkError(k, h, d, what);
+      }
+      q = run(p, reach, 4 * options_.max_evaluations);
+      if (!finite(q) || worst(p, q).first > options_.tolerance) q = reach;
+    }
+    out.push_back(q);
+  }
+  return out;
+}
+
+}  // namespace exemplar

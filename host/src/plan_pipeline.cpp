@@ -1,0 +1,318 @@
+// The offline planning pipeline: from a demonstration and a target object to a
+// validated plan table (see plan_pipeline.hpp for the stages).
+#include "exemplar/plan_pipeline.hpp"
+
+#include "exemplar/arm_ik.hpp"
+#include "geometry.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace exemplar {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string at_time(double t) {
+  std::ostringstream s;
+  s.precision(3);
+  s << std::fixed << "t = " << t << " s";
+  return s.str();
+}
+
+// Forces along a trajectory; a sample with no solution names its time.
+void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity) {
+  tr.forces.clear();
+  for (size_t k = 0; k < tr.t.size(); ++k) {
+    ForceProblem fp;
+    fp.object = tr.object;
+    fp.mass = tr.mass;
+    fp.gravity = gravity;
+    fp.rotation = tr.theta[k];
+    fp.mu_hand = mu;
+    fp.mu_ground = mu_ground;
+    for (size_t c = 0; c < tr.points.size(); ++c) fp.hands.push_back({tr.points[c], tr.normals[c], tr.active[k][c]});
+    try {
+      tr.forces.push_back(solve_contact_forces(fp));
+    } catch (const ForceError& e) {
+      throw PlanError("forces", std::string("force optimisation infeasible at ") + at_time(tr.t[k]) + ": " + e.what());
+    }
+  }
+  // Critical point: the COM angle crosses pi/2.
+  const double a = com_angle(*tr.object);
+  tr.t_critical = tr.t.back();
+  for (size_t k = 1; k < tr.t.size(); ++k)
+    if (a + tr.theta[k - 1] < M_PI / 2 && a + tr.theta[k] >= M_PI / 2) {
+      const double f = (M_PI / 2 - a - tr.theta[k - 1]) / (tr.theta[k] - tr.theta[k - 1]);
+      tr.t_critical = tr.t[k - 1] + f * (tr.t[k] - tr.t[k - 1]);
+      break;
+    }
+}
+
+bool is_active(const DemoContact& c, double t) { return t >= c.t_on && t <= c.t_off; }
+
+// Stand-off of an inactive hand: 0 in its active window, rising smoothly to
+// `clearance` within `approach` seconds of it.
+double standoff(const DemoContact& c, double t, const PlanOptions& o) {
+  const double gap = t < c.t_on ? c.t_on - t : (t > c.t_off ? t - c.t_off : 0.0);
+  const double s = std::clamp(gap / o.approach, 0.0, 1.0);
+  return o.clearance * s * s * (3 - 2 * s);
+}
+
+// Central differences (second-order one-sided at the ends) along the rows.
+Eigen::MatrixXd differentiate(const Eigen::MatrixXd& x, double dt) {
+  const Eigen::Index n = x.rows();
+  Eigen::MatrixXd d(n, x.cols());
+  for (Eigen::Index k = 1; k + 1 < n; ++k) d.row(k) = (x.row(k + 1) - x.row(k - 1)) / (2 * dt);
+  d.row(0) = (-3 * x.row(0) + 4 * x.row(1) - x.row(2)) / (2 * dt);
+  d.row(n - 1) = (3 * x.row(n - 1) - 4 * x.row(n - 2) + x.row(n - 3)) / (2 * dt);
+  return d;
+}
+
+// Low-gain joint PD (Fig 11) by joint group.
+std::pair<float, float> joint_gains(const std::string& name) {
+  if (name.find("waist") != std::string::npos) return {200.0f, 20.0f};
+  if (name.find("shoulder") != std::string::npos) return {100.0f, 8.0f};
+  if (name.find("elbow") != std::string::npos) return {60.0f, 5.0f};
+  return {10.0f, 0.8f};  // wrists
+}
+
+// The demonstrator's joints resampled at the plan times, in the robot's order.
+std::vector<Eigen::VectorXd> reference_joints(const Demonstration& d, const RobotModel& robot,
+                                              const std::vector<double>& times, const Eigen::VectorXd& home) {
+  std::vector<int> map(robot.dof(), -1);
+  for (size_t k = 0; k < d.joint_names.size(); ++k) {
+    const int j = robot.joint_index(d.joint_names[k]);
+    if (j < 0) throw InputError("joints.names[" + std::to_string(k) + "]", "the robot has no joint '" + d.joint_names[k] + "'");
+    map[static_cast<size_t>(j)] = static_cast<int>(k);
+  }
+  std::vector<Eigen::VectorXd> out;
+  const double t0 = d.t.front();
+  for (double t : times) {
+    const double x = (t - t0) * d.joint_rate;
+    const size_t i = std::min(static_cast<size_t>(std::max(0.0, std::floor(x))), d.joint_q.size() - 1);
+    const size_t i1 = std::min(i + 1, d.joint_q.size() - 1);
+    const double f = std::clamp(x - static_cast<double>(i), 0.0, 1.0);
+    Eigen::VectorXd q = home;
+    for (size_t j = 0; j < robot.dof(); ++j)
+      if (map[j] >= 0) {
+        const size_t k = static_cast<size_t>(map[j]);
+        q(static_cast<Eigen::Index>(j)) = (1 - f) * d.joint_q[i][k] + f * d.joint_q[i1][k];
+      }
+    out.push_back(q);
+  }
+  return out;
+}
+
+}  // namespace
+
+Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel& robot, const Scene& scene,
+               const PlanOptions& opt) {
+  Plan plan;
+  auto stage = [&plan, last = Clock::now()](const char* name) mutable {
+    const auto now = Clock::now();
+    plan.stage_ms.emplace_back(name, std::chrono::duration<double, std::milli>(now - last).count());
+    last = now;
+  };
+  const double g = scene.gravity;
+  const double mu_hand = target.mu_hand.value_or(demo.mu_hand);
+  const double mu_ground = target.mu_ground.value_or(demo.mu_ground);
+
+  // 1. Regions and contacts (Eqs 1-12).
+  plan.problem = region_problem(demo, target, opt.beta);
+  {
+    const RegionPlanner planner(plan.problem);
+    plan.regions = planner.regions(opt.select);
+  }
+  if (plan.regions.ground_beta && *plan.regions.ground_beta < opt.beta) {
+    std::ostringstream s;
+    s << "the target's ground contact cannot play the example's ground role (beta " << *plan.regions.ground_beta
+      << " < " << opt.beta << ")";
+    throw PlanError("ground role", s.str());
+  }
+  for (const ContactRegion& r : plan.regions.contacts)
+    if (!r.chosen) throw PlanError("empty region", "no point of the target can play the role of contact '" + r.name + "'");
+  stage("regions");
+
+  // 2. Retiming (Eq 13) on the plan's time grid.
+  const double t0 = demo.t.front(), T = demo.t.back() - t0;
+  plan.retiming = make_retiming(demo.object.shape, target.object.shape, t0, T);
+  Trajectory demo_traj{demo.t, demo.theta};
+  const double dt = 1.0 / opt.rate_hz;
+  const size_t n = static_cast<size_t>(std::llround(T * opt.rate_hz)) + 1;
+  ForceTrack& tg = plan.target;
+  tg.object = &plan.problem.target;
+  tg.mass = target.object.mass;
+  for (size_t k = 0; k < n; ++k) {
+    const double t = std::min(t0 + static_cast<double>(k) * dt, demo.t.back());
+    const RetimedSample s = retime(plan.retiming, t, demo_traj.at(t), demo_traj.rate(t));
+    tg.t.push_back(t);
+    tg.theta.push_back(std::clamp(s.theta, 0.0, target.object.shape.tumble_angle));
+    plan.theta_dot.push_back(s.theta_dot);
+  }
+  for (size_t c = 0; c < demo.contacts.size(); ++c) {
+    const Chosen& ch = *plan.regions.contacts[c].chosen;
+    tg.points.push_back(ch.point);
+    tg.normals.push_back(plan.problem.target.inward_normal(ch.edge));
+    plan.hand_of.push_back(demo.contacts[c].hand);
+  }
+  for (double t : tg.t) {
+    std::vector<bool> a;
+    for (const DemoContact& c : demo.contacts) a.push_back(is_active(c, t));
+    tg.active.push_back(a);
+  }
+  stage("retiming");
+
+  // 3. Contact forces: the demonstration's own (Fig 3 top) and the plan's.
+  ForceTrack& ex = plan.example;
+  ex.object = &plan.problem.example;
+  ex.mass = demo.object.mass;
+  ex.t = demo.t;
+  ex.theta = demo.theta;
+  for (const DemoContact& c : demo.contacts) {
+    ex.points.push_back(demo.object.shape.point_on_edge(c.edge, c.u));
+    ex.normals.push_back(demo.object.shape.inward_normal(c.edge));
+  }
+  for (double t : ex.t) {
+    std::vector<bool> a;
+    for (const DemoContact& c : demo.contacts) a.push_back(is_active(c, t));
+    ex.active.push_back(a);
+  }
+  try {
+    solve_track(ex, opt.mu_factor * demo.mu_hand, demo.mu_ground, g);
+  } catch (const PlanError& e) {
+    throw InputError("trajectory", std::string("the demonstration itself is not in equilibrium: ") + e.what());
+  }
+  solve_track(tg, opt.mu_factor * mu_hand, mu_ground, g);
+  stage("forces");
+
+  // 4. Arm motion: each hand's sphere centre on its contact point (plus stand-off).
+  const double depth_scale = target.object.depth / demo.object.depth;
+  const double radius = robot.hand_radius();
+  std::vector<HandTargets> targets(n);
+  for (size_t k = 0; k < n; ++k) {
+    for (size_t c = 0; c < demo.contacts.size(); ++c) {
+      const Vec2 rel = rotate(tg.points[c] - tg.object->pivot(), tg.theta[k]);
+      const Vec2 outward = -rotate(tg.normals[c], tg.theta[k]);
+      const double off = radius + standoff(demo.contacts[c], tg.t[k], opt);
+      const Eigen::Vector3d p = scene.to_world(rel + off * outward, demo.contacts[c].lateral * depth_scale);
+      if (plan.hand_of[c] == 0) { targets[k].right = p; targets[k].right_active = true; }
+      else { targets[k].left = p; targets[k].left_active = true; }
+    }
+  }
+  const Eigen::VectorXd home = scene.home_pose(robot);
+  IkOptions ik_options;
+  ik_options.posture = home;
+  std::vector<Eigen::VectorXd> qs;
+  try {
+    if (!demo.joint_q.empty()) {
+      const std::vector<Eigen::VectorXd> ref = reference_joints(demo, robot, tg.t, home);
+      qs = ArmIk(robot, ik_options).solve(targets, &ref);
+    } else {
+      qs = ArmIk(robot, ik_options).solve(targets);
+    }
+  } catch (const IkError& e) {
+    throw PlanError("ik", std::string(e.what()) + " (" + at_time(tg.t[std::min(e.sample, n - 1)]) + ")");
+  }
+  const Eigen::Index dof = static_cast<Eigen::Index>(robot.dof());
+  plan.q.resize(static_cast<Eigen::Index>(n), dof);
+  for (size_t k = 0; k < n; ++k) plan.q.row(static_cast<Eigen::Index>(k)) = qs[k].transpose();
+  plan.qd = differentiate(plan.q, dt);
+  plan.qdd = differentiate(plan.qd, dt);
+  stage("ik");
+
+  // 5. Feedforward torques: inverse dynamics along the motion, and J^T f.
+  plan.tau_id.resize(static_cast<Eigen::Index>(n), dof);
+  plan.tau_contact.resize(static_cast<Eigen::Index>(n), dof);
+  plan.hand_force = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), 6);
+  plan.ratio[0].assign(n, 0.0);
+  plan.ratio[1].assign(n, 0.0);
+  const double tau_floor = opt.torque_floor * tg.mass * g * tg.object->ell;
+  for (size_t k = 0; k < n; ++k) {
+    const Eigen::Index r = static_cast<Eigen::Index>(k);
+    Eigen::Vector3d f[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    for (size_t c = 0; c < demo.contacts.size(); ++c)
+      f[plan.hand_of[c]] = scene.dir_to_world(tg.forces[k].hand_force[c]);
+    plan.hand_force.block<1, 3>(r, 0) = f[0].transpose();
+    plan.hand_force.block<1, 3>(r, 3) = f[1].transpose();
+    const Eigen::VectorXd qk = plan.q.row(r).transpose();
+    plan.tau_id.row(r) = robot.inverse_dynamics(qk, plan.qd.row(r).transpose(), plan.qdd.row(r).transpose()).transpose();
+    plan.tau_contact.row(r) = robot.contact_torques(qk, f[0], f[1]).transpose();
+    const double tau = std::max(std::abs(tg.forces[k].hand_torque), tau_floor);
+    for (int h = 0; h < 2; ++h) plan.ratio[h][k] = f[h].norm() / tau;
+  }
+  const std::vector<JointInfo>& joints = robot.joints();
+  for (Eigen::Index j = 0; j < dof; ++j) {
+    const JointInfo& info = joints[static_cast<size_t>(j)];
+    Eigen::Index k;
+    const double vmax = plan.qd.col(j).cwiseAbs().maxCoeff(&k);
+    if (vmax > info.velocity) {
+      std::ostringstream s;
+      s << info.name << " needs " << vmax << " rad/s at " << at_time(tg.t[static_cast<size_t>(k)]) << " (limit "
+        << info.velocity << ")";
+      throw PlanError("joint velocity", s.str());
+    }
+    const double tmax = (plan.tau_id.col(j) + plan.tau_contact.col(j)).cwiseAbs().maxCoeff(&k);
+    if (tmax > info.effort) {
+      std::ostringstream s;
+      s << info.name << " needs " << tmax << " N m at " << at_time(tg.t[static_cast<size_t>(k)]) << " (limit "
+        << info.effort << ")";
+      throw PlanError("joint torque", s.str());
+    }
+  }
+  stage("dynamics");
+
+  // 6. The table.
+  PlanTable& table = plan.table;
+  table.robot_name = robot.name();
+  table.robot_identity = robot.identity();
+  table.period_us = static_cast<uint32_t>(std::llround(1e6 / opt.rate_hz));
+  for (const JointInfo& j : joints) {
+    table.lower.push_back(static_cast<float>(j.lower));
+    table.upper.push_back(static_cast<float>(j.upper));
+    table.velocity.push_back(static_cast<float>(j.velocity));
+    table.effort.push_back(static_cast<float>(j.effort));
+    const auto [kp, kd] = joint_gains(j.name);
+    table.kp.push_back(kp);
+    table.kd.push_back(kd);
+  }
+  // Box servo (Fig 11): a torsional spring of one "weight torque" per radian.
+  const double weight_torque = tg.mass * g * tg.object->ell;
+  table.box_kp = static_cast<float>(weight_torque);
+  table.box_kd = static_cast<float>(0.2 * weight_torque);
+  table.channels = standard_layout(robot.dof());
+  table.samples.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(table.channels.size()));
+  for (size_t c = 0; c < table.channels.size(); ++c) {
+    const PlanChannel& ch = table.channels[c];
+    const Eigen::Index col = static_cast<Eigen::Index>(c), i = ch.index;
+    for (size_t k = 0; k < n; ++k) {
+      const Eigen::Index r = static_cast<Eigen::Index>(k);
+      double v = 0;
+      switch (static_cast<ChannelKind>(ch.kind)) {
+        case ChannelKind::Q: v = plan.q(r, i); break;
+        case ChannelKind::Qd: v = plan.qd(r, i); break;
+        case ChannelKind::TauId: v = plan.tau_id(r, i); break;
+        case ChannelKind::TauContact: v = plan.tau_contact(r, i); break;
+        case ChannelKind::BoxTheta: v = tg.theta[k]; break;
+        case ChannelKind::BoxThetad: v = plan.theta_dot[k]; break;
+        case ChannelKind::HandForce: v = plan.hand_force(r, i); break;
+        case ChannelKind::BoxTorque: v = tg.forces[k].hand_torque; break;
+        case ChannelKind::ForceTorqueRatio: v = plan.ratio[ch.index][k]; break;
+        case ChannelKind::ContactActive: {
+          for (size_t cc = 0; cc < demo.contacts.size(); ++cc)
+            if (plan.hand_of[cc] == ch.index && tg.active[k][cc]) v = 1;
+          break;
+        }
+      }
+      table.samples(r, col) = v;
+    }
+  }
+  plan.bytes = encode_plan(table, &plan.quant_error);
+  stage("table");
+  return plan;
+}
+
+}  // namespace exemplar

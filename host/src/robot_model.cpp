@@ -1,0 +1,291 @@
+// RobotModel: the humanoid URDF parsed with urdfdom, turned into a KDL tree
+// with kdl_parser; cached KDL chain solvers (pelvis -> hand-sphere centre) for
+// forward kinematics and Jacobians, and a tree RNE solver for inverse dynamics.
+#include "exemplar/robot.hpp"
+
+#include "exemplar/plan_table.hpp"  // plan_crc32: the identity the plan table carries
+#include "exemplar/regions.hpp"
+
+#include <kdl/chain.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+#include <kdl/jacobian.hpp>
+#include <kdl/jntarray.hpp>
+#include <kdl/tree.hpp>
+#include <kdl/treefksolverpos_recursive.hpp>
+#include <kdl/treeidsolver_recursive_newton_euler.hpp>
+#include <kdl_parser/kdl_parser.hpp>
+#include <urdf_parser/urdf_parser.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace exemplar {
+namespace {
+
+constexpr size_t kDof = 17, kWaist = 3, kArm = 7;
+const char* const kRoot = "pelvis";
+const std::array<const char*, 2> kHandLink = {"r_hand", "l_hand"};
+
+[[noreturn]] void bad(const std::string& what) { throw InputError("robot", what); }
+
+std::vector<std::string> chain_joint_names(const KDL::Chain& chain) {
+  std::vector<std::string> names;
+  for (const auto& seg : chain.segments)
+    if (seg.getJoint().getType() != KDL::Joint::None) names.push_back(seg.getJoint().getName());
+  return names;
+}
+
+}  // namespace
+
+struct RobotModel::Impl {
+  std::string name;
+  uint32_t identity = 0;
+  double hand_radius = 0;
+  std::vector<JointInfo> joints;
+  KDL::Tree tree;
+  std::array<KDL::Chain, 2> chain;                 // pelvis -> hand sphere centre
+  std::array<std::vector<int>, 2> chain_index;     // chain joint -> model index
+  std::vector<int> tree_index;                     // model index -> tree q_nr
+  double mass = 0;
+
+  // Solvers and scratch (they refer to the members above, so Impl never moves).
+  std::array<std::unique_ptr<KDL::ChainFkSolverPos_recursive>, 2> fk;
+  std::array<std::unique_ptr<KDL::ChainJntToJacSolver>, 2> jac;
+  std::unique_ptr<KDL::TreeIdSolver_RNE> rne;
+  std::unique_ptr<KDL::TreeFkSolverPos_recursive> tree_fk;
+  std::array<KDL::JntArray, 2> q_chain;
+  std::array<KDL::Jacobian, 2> j_chain;
+  KDL::JntArray q_tree, qd_tree, qdd_tree, tau_tree;
+
+  Impl() = default;
+  Impl(const Impl& o)
+      : name(o.name), identity(o.identity), hand_radius(o.hand_radius), joints(o.joints),
+        tree(o.tree), chain(o.chain), chain_index(o.chain_index), tree_index(o.tree_index),
+        mass(o.mass) {
+    build_solvers();
+  }
+  Impl& operator=(const Impl&) = delete;
+
+  void build_solvers() {
+    for (size_t h = 0; h < 2; ++h) {
+      fk[h] = std::make_unique<KDL::ChainFkSolverPos_recursive>(chain[h]);
+      jac[h] = std::make_unique<KDL::ChainJntToJacSolver>(chain[h]);
+      q_chain[h].resize(chain[h].getNrOfJoints());
+      j_chain[h].resize(chain[h].getNrOfJoints());
+    }
+    rne = std::make_unique<KDL::TreeIdSolver_RNE>(tree, KDL::Vector(0, 0, -9.81));
+    tree_fk = std::make_unique<KDL::TreeFkSolverPos_recursive>(tree);
+    const unsigned n = tree.getNrOfJoints();
+    q_tree.resize(n);
+    qd_tree.resize(n);
+    qdd_tree.resize(n);
+    tau_tree.resize(n);
+  }
+
+  void check(const Eigen::VectorXd& q, const char* what) const {
+    if (static_cast<size_t>(q.size()) != joints.size())
+      throw std::invalid_argument(std::string("RobotModel: ") + what + " has " +
+                                  std::to_string(q.size()) + " entries, the robot has " +
+                                  std::to_string(joints.size()) + " joints");
+  }
+  void load_chain(const Eigen::VectorXd& q, size_t h) {
+    check(q, "q");
+    for (size_t i = 0; i < chain_index[h].size(); ++i) q_chain[h](i) = q(chain_index[h][i]);
+  }
+  void to_tree(const Eigen::VectorXd& v, KDL::JntArray& out) const {
+    for (size_t i = 0; i < tree_index.size(); ++i) out(tree_index[i]) = v(static_cast<Eigen::Index>(i));
+  }
+};
+
+RobotModel::RobotModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+RobotModel::RobotModel(const RobotModel& o) : impl_(std::make_unique<Impl>(*o.impl_)) {}
+RobotModel::RobotModel(RobotModel&&) noexcept = default;
+RobotModel& RobotModel::operator=(const RobotModel& o) {
+  if (this != &o) impl_ = std::make_unique<Impl>(*o.impl_);
+  return *this;
+}
+RobotModel& RobotModel::operator=(RobotModel&&) noexcept = default;
+RobotModel::~RobotModel() = default;
+
+RobotModel RobotModel::load(const std::string& urdf_path) {
+  std::ifstream in(urdf_path, std::ios::binary);
+  if (!in) bad("cannot read '" + urdf_path + "'");
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  const std::string xml = buf.str();
+
+  auto impl = std::make_unique<Impl>();
+  impl->identity = plan_crc32(reinterpret_cast<const uint8_t*>(xml.data()), xml.size());
+
+  urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
+  if (!model) bad("'" + urdf_path + "' is not a valid URDF");
+  impl->name = model->getName();
+  if (!model->getRoot() || model->getRoot()->name != kRoot)
+    bad("the root link must be '" + std::string(kRoot) + "', not '" +
+        (model->getRoot() ? model->getRoot()->name : std::string("?")) + "'");
+
+  size_t revolute = 0;
+  for (const auto& [jname, joint] : model->joints_) {
+    switch (joint->type) {
+      case urdf::Joint::REVOLUTE: ++revolute; break;
+      case urdf::Joint::FIXED: break;
+      default: bad("joint '" + jname + "': only revolute and fixed joints are supported");
+    }
+  }
+  if (revolute != kDof)
+    bad("expected " + std::to_string(kDof) + " revolute joints (waist 3, each arm 7), found " +
+        std::to_string(revolute));
+
+  // The pelvis is welded to the world: its inertia plays no part (and KDL
+  // cannot hold a root inertia; kdl_parser would warn about it).
+  model->root_link_->inertial.reset();
+  if (!kdl_parser::treeFromUrdfModel(*model, impl->tree)) bad("kdl_parser could not build a tree");
+
+  // Hand spheres: their centres are the chain tips.
+  std::array<std::vector<std::string>, 2> names;
+  for (size_t h = 0; h < 2; ++h) {
+    const std::string hand = kHandLink[h];
+    urdf::LinkConstSharedPtr link = model->getLink(hand);
+    if (!link) bad("there is no link '" + hand + "'");
+    const urdf::Collision* sphere = nullptr;
+    for (const auto& c : link->collision_array)
+      if (c && c->geometry && c->geometry->type == urdf::Geometry::SPHERE) sphere = c.get();
+    if (!sphere) bad("link '" + hand + "' needs a sphere collision (the contact surface)");
+    const double r = static_cast<const urdf::Sphere&>(*sphere->geometry).radius;
+    if (!(r > 0)) bad("link '" + hand + "': the sphere radius must be positive");
+    if (h == 1 && std::abs(r - impl->hand_radius) > 1e-12)
+      bad("the two hand spheres must have the same radius");
+    impl->hand_radius = r;
+
+    KDL::Chain& chain = impl->chain[h];
+    if (!impl->tree.getChain(kRoot, hand, chain)) bad("no chain from pelvis to '" + hand + "'");
+    const auto& p = sphere->origin.position;
+    chain.addSegment(KDL::Segment(hand + "_center", KDL::Joint(KDL::Joint::None),
+                                  KDL::Frame(KDL::Vector(p.x, p.y, p.z))));
+    names[h] = chain_joint_names(chain);
+  }
+
+  // Joint order: the joints both hand chains share (the waist), root first,
+  // then the right arm's, then the left arm's.
+  size_t shared = 0;
+  while (shared < names[0].size() && shared < names[1].size() && names[0][shared] == names[1][shared])
+    ++shared;
+  if (shared != kWaist || names[0].size() != kWaist + kArm || names[1].size() != kWaist + kArm)
+    bad("expected 3 waist joints shared by both arms and 7 joints per arm; found " +
+        std::to_string(shared) + " shared, " + std::to_string(names[0].size() - shared) + " right, " +
+        std::to_string(names[1].size() - shared) + " left");
+  std::vector<std::string> order(names[0]);
+  order.insert(order.end(), names[1].begin() + static_cast<long>(shared), names[1].end());
+  for (size_t h = 0; h < 2; ++h)
+    for (size_t i = 0; i < names[h].size(); ++i)
+      impl->chain_index[h].push_back(
+          static_cast<int>(std::find(order.begin(), order.end(), names[h][i]) - order.begin()));
+
+  std::map<std::string, int> q_nr;
+  for (const auto& [sname, element] : impl->tree.getSegments()) {
+    const KDL::Joint& j = GetTreeElementSegment(element).getJoint();
+    if (j.getType() != KDL::Joint::None) q_nr[j.getName()] = static_cast<int>(GetTreeElementQNr(element));
+  }
+  for (const std::string& jn : order) {
+    const urdf::JointConstSharedPtr& j = model->getJoint(jn);
+    if (!j || !j->limits) bad("joint '" + jn + "' has no <limit>");
+    const auto& l = *j->limits;
+    if (!(l.lower < l.upper)) bad("joint '" + jn + "': lower limit must be below upper");
+    if (!(l.velocity > 0)) bad("joint '" + jn + "': velocity limit must be positive");
+    if (!(l.effort > 0)) bad("joint '" + jn + "': effort limit must be positive");
+    impl->joints.push_back({jn, l.lower, l.upper, l.velocity, l.effort});
+    impl->tree_index.push_back(q_nr.at(jn));
+  }
+
+  for (const auto& [sname, element] : impl->tree.getSegments())
+    impl->mass += GetTreeElementSegment(element).getInertia().getMass();
+
+  impl->build_solvers();
+  return RobotModel(std::move(impl));
+}
+
+size_t RobotModel::dof() const { return impl_->joints.size(); }
+const std::vector<JointInfo>& RobotModel::joints() const { return impl_->joints; }
+const std::string& RobotModel::name() const { return impl_->name; }
+uint32_t RobotModel::identity() const { return impl_->identity; }
+double RobotModel::hand_radius() const { return impl_->hand_radius; }
+double RobotModel::mass() const { return impl_->mass; }
+
+int RobotModel::joint_index(const std::string& name) const {
+  for (size_t i = 0; i < impl_->joints.size(); ++i)
+    if (impl_->joints[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+Eigen::Vector3d RobotModel::hand_center(const Eigen::VectorXd& q, Hand h) const {
+  const size_t k = static_cast<size_t>(h);
+  impl_->load_chain(q, k);
+  KDL::Frame f;
+  impl_->fk[k]->JntToCart(impl_->q_chain[k], f);
+  return Eigen::Vector3d(f.p.x(), f.p.y(), f.p.z());
+}
+
+Eigen::Matrix3Xd RobotModel::hand_jacobian(const Eigen::VectorXd& q, Hand h) const {
+  const size_t k = static_cast<size_t>(h);
+  impl_->load_chain(q, k);
+  impl_->jac[k]->JntToJac(impl_->q_chain[k], impl_->j_chain[k]);
+  Eigen::Matrix3Xd J = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(dof()));
+  const auto& idx = impl_->chain_index[k];
+  for (size_t i = 0; i < idx.size(); ++i)
+    J.col(idx[i]) = impl_->j_chain[k].data.block<3, 1>(0, static_cast<Eigen::Index>(i));
+  return J;
+}
+
+Eigen::VectorXd RobotModel::inverse_dynamics(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                             const Eigen::VectorXd& qdd) const {
+  Impl& m = *impl_;
+  m.check(q, "q");
+  m.check(qd, "qd");
+  m.check(qdd, "qdd");
+  m.to_tree(q, m.q_tree);
+  m.to_tree(qd, m.qd_tree);
+  m.to_tree(qdd, m.qdd_tree);
+  if (m.rne->CartToJnt(m.q_tree, m.qd_tree, m.qdd_tree, KDL::WrenchMap(), m.tau_tree) < 0)
+    throw std::runtime_error("RobotModel: KDL inverse dynamics failed");
+  Eigen::VectorXd tau(static_cast<Eigen::Index>(dof()));
+  for (size_t i = 0; i < m.tree_index.size(); ++i) tau(static_cast<Eigen::Index>(i)) = m.tau_tree(m.tree_index[i]);
+  return tau;
+}
+
+Eigen::VectorXd RobotModel::contact_torques(const Eigen::VectorXd& q, const Eigen::Vector3d& f_right,
+                                            const Eigen::Vector3d& f_left) const {
+  return hand_jacobian(q, Hand::Right).transpose() * f_right +
+         hand_jacobian(q, Hand::Left).transpose() * f_left;
+}
+
+Eigen::Vector3d RobotModel::center_of_mass(const Eigen::VectorXd& q) const {
+  Impl& m = *impl_;
+  m.check(q, "q");
+  m.to_tree(q, m.q_tree);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const auto& [sname, element] : m.tree.getSegments()) {
+    const KDL::RigidBodyInertia& I = GetTreeElementSegment(element).getInertia();
+    if (I.getMass() <= 0) continue;
+    KDL::Frame f;
+    if (m.tree_fk->JntToCart(m.q_tree, f, sname) < 0)
+      throw std::runtime_error("RobotModel: KDL forward kinematics failed for " + sname);
+    const KDL::Vector c = f * I.getCOG();
+    sum += I.getMass() * Eigen::Vector3d(c.x(), c.y(), c.z());
+  }
+  return sum / m.mass;
+}
+
+Eigen::VectorXd RobotModel::home() const {
+  Eigen::VectorXd q(static_cast<Eigen::Index>(dof()));
+  for (size_t i = 0; i < dof(); ++i)
+    q(static_cast<Eigen::Index>(i)) = std::clamp(0.0, impl_->joints[i].lower, impl_->joints[i].upper);
+  return q;
+}
+
+}  // namespace exemplar

@@ -1,0 +1,107 @@
+// The whole plan on the shipped demonstration: every sample in equilibrium and
+// inside its cones, hands on their contact points, joints within limits, the
+// critical point kept in time, the table within its size budget and decodable.
+#include "exemplar/plan_pipeline.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace exemplar;
+
+namespace {
+
+struct Fixture {
+  Demonstration demo = parse_demonstration(read_json_file(EXEMPLAR_DATA "/demonstration.json"));
+  RobotModel robot = RobotModel::load(EXEMPLAR_DATA "/robot/humanoid.urdf");
+  Scene scene = Scene::load(EXEMPLAR_DATA "/scene.json");
+};
+
+const Fixture& fx() {
+  static const Fixture f;
+  return f;
+}
+
+Target target_file(const char* name) {
+  return parse_target(read_json_file(std::string(EXEMPLAR_DATA "/targets/") + name));
+}
+
+void check_plan(const Plan& plan, const Target& target) {
+  const Fixture& f = fx();
+  const size_t n = plan.target.t.size();
+  ASSERT_GT(n, 250u);
+  const double mu = 0.8 * target.mu_hand.value_or(f.demo.mu_hand);
+  for (size_t k = 0; k < n; ++k) {
+    const ForceSolution& s = plan.target.forces[k];
+    EXPECT_LT(s.residual, 1e-6) << "t " << plan.target.t[k];
+    for (size_t c = 0; c < s.normal.size(); ++c) {
+      EXPECT_GE(s.normal[c], -1e-9);
+      EXPECT_LE(std::abs(s.tangential[c]), mu * s.normal[c] + 1e-9);
+      if (!plan.target.active[k][c]) EXPECT_EQ(s.hand_force[c].norm(), 0.0);
+    }
+    // Hands: sphere centre on the contact point pushed out by the radius.
+    const Eigen::VectorXd q = plan.q.row(static_cast<Eigen::Index>(k)).transpose();
+    for (size_t c = 0; c < plan.target.points.size(); ++c) {
+      if (!plan.target.active[k][c]) continue;
+      const Object& o = *plan.target.object;
+      const Vec2 rel = rotate(plan.target.points[c] - o.pivot(), plan.target.theta[k]);
+      const Vec2 out = -rotate(plan.target.normals[c], plan.target.theta[k]);
+      const double lateral = f.demo.contacts[c].lateral * target.object.depth / f.demo.object.depth;
+      const Eigen::Vector3d want = f.scene.to_world(rel + f.robot.hand_radius() * out, lateral);
+      const Hand hand = plan.hand_of[c] == 0 ? Hand::Right : Hand::Left;
+      EXPECT_LT((f.robot.hand_center(q, hand) - want).norm(), 1e-3) << "contact " << c << " t " << plan.target.t[k];
+    }
+    for (size_t j = 0; j < f.robot.dof(); ++j) {
+      const JointInfo& info = f.robot.joints()[j];
+      const Eigen::Index jj = static_cast<Eigen::Index>(j);
+      EXPECT_GE(q(jj), info.lower);
+      EXPECT_LE(q(jj), info.upper);
+      EXPECT_LE(std::abs(plan.qd(static_cast<Eigen::Index>(k), jj)), info.velocity);
+    }
+  }
+  // Eq 13 keeps the critical point at the demonstration's time (to a sample).
+  EXPECT_NEAR(plan.target.t_critical, plan.example.t_critical, 1.0 / 100);
+  EXPECT_NEAR(plan.target.theta.back(), target.object.shape.tumble_angle, 1e-9);
+  EXPECT_LE(plan.bytes.size(), 64u * 1024u);
+  const PlanTable back = decode_plan(plan.bytes, f.robot.identity(), f.robot.dof());
+  EXPECT_EQ(back.samples.rows(), static_cast<Eigen::Index>(n));
+}
+
+}  // namespace
+
+TEST(PlanPipeline, ShippedDemonstrationOntoEveryShippedTarget) {
+  for (const char* name : {"box-30x52.json", "box-tall.json", "box-wide.json", "box-heavy.json", "prism-pentagon.json"}) {
+    SCOPED_TRACE(name);
+    const Target target = target_file(name);
+    const Plan plan = make_plan(fx().demo, target, fx().robot, fx().scene);
+    check_plan(plan, target);
+  }
+}
+
+TEST(PlanPipeline, DemonstrationOntoItselfKeepsItsContactsAndTiming) {
+  Target self;
+  self.object = fx().demo.object;
+  const Plan plan = make_plan(fx().demo, self, fx().robot, fx().scene);
+  check_plan(plan, self);
+  EXPECT_NEAR(plan.retiming.psi, 1.0, 1e-12);
+  EXPECT_NEAR(plan.retiming.phi, 1.0, 1e-12);
+  for (size_t c = 0; c < fx().demo.contacts.size(); ++c) {
+    EXPECT_EQ(plan.regions.contacts[c].chosen->edge, fx().demo.contacts[c].edge);
+    EXPECT_NEAR(plan.regions.contacts[c].chosen->u, fx().demo.contacts[c].u, 1e-12);
+  }
+}
+
+TEST(PlanPipeline, InfeasibleTargetNamesTheFailedCheck) {
+  // A box whose pivot-to-COM angle is 30 degrees: outside the range that admits a plan.
+  Target flat;
+  flat.object.shape = make_object({{0, 0}, {0.6, 0}, {0.6, 0.6 * std::tan(M_PI / 6)}, {0, 0.6 * std::tan(M_PI / 6)}},
+                                  std::nullopt);
+  flat.object.mass = 5;
+  flat.object.depth = 0.3;
+  try {
+    make_plan(fx().demo, flat, fx().robot, fx().scene);
+    FAIL() << "planned an infeasible target";
+  } catch (const PlanError& e) {
+    EXPECT_EQ(e.check(), "ground role") << e.what();
+  }
+}

@@ -1,0 +1,179 @@
+"""exemplar-plan plan/inspect, run as a process on the shipped demonstration.
+
+Checks the planned contact forces at every sample against an independent LP
+(scipy.optimize.linprog on the same instant), equilibrium and friction cones
+recomputed here, the plan table read back by the Python reader against the
+report, and the refusals (exit 2 with the failed check or the bad field).
+"""
+import json
+import math
+import subprocess
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+
+from exemplar.plan_table import read_plan, robot_identity
+
+G = 9.81
+
+
+@pytest.fixture(scope="module")
+def planned(repo_root, cli, tmp_path_factory):
+    out = tmp_path_factory.mktemp("plan")
+    demo = repo_root / "data" / "demonstration.json"
+    target = repo_root / "data" / "targets" / "box-30x52.json"
+    r = subprocess.run([str(cli), "plan", str(demo), str(target), "-o", str(out / "plan.bin"),
+                        "--report", str(out / "report")], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    return out, json.loads(demo.read_text()), json.loads(target.read_text())
+
+
+def rot(v, th):
+    c, s = math.cos(th), math.sin(th)
+    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+
+
+def cross(a, b):
+    return a[0] * b[1] - a[1] * b[0]
+
+
+def lp_optimum(track, k, mu, mu_ground, g=G):
+    """min sum of hand normal forces at sample k, by linprog on cone-edge weights."""
+    th = track["theta"][k]
+    pivot = np.array(track["pivot"])
+    com = np.array(track["com"])
+    cols, cost = [], []
+    for c in track["contacts"]:
+        if not c["active"][k]:
+            continue
+        n = rot(c["normal"], th)
+        t = np.array([-n[1], n[0]])
+        r = rot(np.array(c["point"]) - pivot, th)
+        for s in (1, -1):
+            f = n + s * mu * t
+            cols.append([f[0], f[1], cross(r, f)])
+            cost.append(1.0)
+    for s in (1, -1):
+        f = np.array([s * mu_ground, 1.0])
+        cols.append([f[0], f[1], 0.0])
+        cost.append(0.0)
+    W = track["mass"] * g
+    rc = rot(com - pivot, th)
+    rhs = [0.0, W, -cross(rc, [0.0, -W])]
+    res = linprog(cost, A_eq=np.array(cols).T, b_eq=rhs, bounds=[(0, None)] * len(cols), method="highs")
+    assert res.status == 0, res.message
+    return res.fun
+
+
+def test_forces_at_every_sample_match_an_independent_lp(planned):
+    out, demo, target = planned
+    forces = json.loads((out / "report" / "forces.json").read_text())
+    mu = 0.8 * target.get("mu_hand", demo["mu_hand"])
+    mu_g = target.get("mu_ground", demo["mu_ground"])
+    for name, m, mg in (("target", mu, mu_g), ("example", 0.8 * demo["mu_hand"], demo["mu_ground"])):
+        tr = forces[name]
+        W = tr["mass"] * G
+        pivot, com = np.array(tr["pivot"]), np.array(tr["com"])
+        assert len(tr["t"]) > 250
+        for k in range(len(tr["t"])):
+            th = tr["theta"][k]
+            fsum = np.array(tr["ground_force"][k]) + [0.0, -W]
+            tau = cross(rot(com - pivot, th), [0.0, -W])
+            normals = 0.0
+            for c in tr["contacts"]:
+                f = np.array(c["force"][k])
+                n = rot(c["normal"], th)
+                fn, ft = f @ n, cross(n, f)
+                assert fn >= -1e-9 and abs(ft) <= m * fn + 1e-9, (name, k, c["name"])
+                if not c["active"][k]:
+                    assert np.linalg.norm(f) == 0.0
+                fsum += f
+                tau += cross(rot(np.array(c["point"]) - pivot, th), f)
+                normals += fn
+            gx, gy = tr["ground_force"][k]
+            assert gy >= -1e-9 and abs(gx) <= mg * gy + 1e-9
+            assert np.abs(fsum).max() < 1e-6 and abs(tau) < 1e-6, (name, k, fsum, tau)
+            best = lp_optimum(tr, k, m, mg)
+            assert normals == pytest.approx(best, rel=1e-6, abs=1e-7), (name, k)
+
+
+def test_table_read_by_python_matches_the_report(planned, repo_root):
+    out, _, _ = planned
+    plan = read_plan(out / "plan.bin", expected_identity=robot_identity(repo_root / "data/robot/humanoid.urdf"))
+    joints = json.loads((out / "report" / "joints.json").read_text())
+    summary = json.loads((out / "report" / "summary.json").read_text())
+    q = np.array(joints["q"])
+    assert plan["q"].shape == q.shape
+    err = summary["table"]["quantisation_error"]
+    assert np.abs(plan["q"] - q).max() <= err["q"] * (1 + 1e-6) + 1e-12
+    assert np.abs(plan["tau_id"] - np.array(joints["tau_id"])).max() <= err["tau_id"] * (1 + 1e-6) + 1e-12
+    assert summary["table"]["bytes"] == (out / "plan.bin").stat().st_size <= 64 * 1024
+    assert summary["stage_ms"]["total"] > 0
+    for png in ("regions.png", "fig3-forces.png", "joints.png"):
+        assert (out / "report" / png).stat().st_size > 10_000
+
+
+def test_inspect_reports_the_header_and_checks(planned, cli, repo_root):
+    out, _, _ = planned
+    r = subprocess.run([str(cli), "inspect", str(out / "plan.bin"), "--robot", str(repo_root / "data/robot/humanoid.urdf")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "EXPL" in r.stdout or "magic" in r.stdout.lower()
+    csv = subprocess.run([str(cli), "inspect", str(out / "plan.bin"), "--csv"], capture_output=True, text=True)
+    assert csv.returncode == 0
+    lines = csv.stdout.strip().splitlines()
+    assert len(lines) == read_plan(out / "plan.bin").sample_count + 1
+
+
+def test_corrupt_table_is_refused_by_inspect(planned, cli, tmp_path):
+    out, _, _ = planned
+    data = bytearray((out / "plan.bin").read_bytes())
+    data[len(data) // 2] ^= 0x10
+    bad = tmp_path / "bad.bin"
+    bad.write_bytes(bytes(data))
+    r = subprocess.run([str(cli), "inspect", str(bad)], capture_output=True, text=True)
+    assert r.returncode == 2
+    assert "crc" in (r.stdout + r.stderr).lower()
+
+
+def run_plan(cli, demo, target, tmp_path):
+    d, t = tmp_path / "demo.json", tmp_path / "target.json"
+    d.write_text(json.dumps(demo))
+    t.write_text(json.dumps(target))
+    out = tmp_path / "plan.bin"
+    r = subprocess.run([str(cli), "plan", str(d), str(t), "-o", str(out)], capture_output=True, text=True, timeout=60)
+    return r, out
+
+
+def test_infeasible_target_fails_at_planning_with_the_reason(planned, cli, tmp_path):
+    _, demo, target = planned
+    w = 0.6
+    h = w * math.tan(math.radians(30))  # pivot-to-COM angle 30 deg
+    target = dict(target, object=dict(target["object"], vertices=[[0, 0], [w, 0], [w, h], [0, h]]))
+    target["object"].pop("com", None)
+    r, out = run_plan(cli, demo, target, tmp_path)
+    assert r.returncode == 2
+    errors = [l for l in r.stderr.splitlines() if l.startswith("exemplar-plan:")]
+    assert len(errors) == 1 and "ground role" in errors[0], r.stderr
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("mutate, field", [
+    (lambda d, t: d.update(version=7), "version"),
+    (lambda d, t: d["trajectory"]["theta"].__setitem__(3, "x"), "trajectory.theta[3]"),
+    (lambda d, t: d["contacts"][0].update(hand="middle"), "contacts[0].hand"),
+    (lambda d, t: d["contacts"][1].update(active=[2.0, 1.0]), "contacts[1].active"),
+    (lambda d, t: d["object"].update(mass=-1), "object.mass"),
+    (lambda d, t: t["object"].update(vertices=[[0, 0], [0, 1], [1, 1], [1, 0]]), "object.vertices"),
+    (lambda d, t: t.update(mu_hand=-0.2), "mu_hand"),
+], ids=["version", "theta", "hand", "active", "mass", "clockwise-target", "mu"])
+def test_bad_input_exits_2_naming_the_field(planned, cli, tmp_path, mutate, field):
+    _, demo, target = planned
+    demo, target = json.loads(json.dumps(demo)), json.loads(json.dumps(target))
+    mutate(demo, target)
+    r, out = run_plan(cli, demo, target, tmp_path)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and field in lines[0], lines
+    assert not out.exists()

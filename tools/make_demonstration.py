@@ -1,0 +1,275 @@
+#!/usr/bin/env python3
+"""Write Exemplar's canonical demonstration (data/demonstration.json) and the example targets.
+
+The demonstration is the paper's tumbling example (Pollard & Hodgins, Fig 3 top,
+Figs 5 and 8): a 0.32 m x 0.44 m, 4.5 kg box tumbled 90 degrees to the left
+about the left end of its bottom face in 3 s, sampled at 120 Hz, with a
+right-hand push on the right face and a left-hand press on the top. It is
+synthesised, noise-free, from a closed-form orientation profile (below), not
+captured; the format is documented in docs/demonstration-format.md.
+
+Orientation profile. With tau = t/T and Theta the tumble angle (pi/2),
+
+    s(x)     = 10 x^3 - 15 x^4 + 6 x^5           (minimum-jerk blend, 0 -> 1)
+    w(tau)   = (1 - a) tau + a tau^2              (monotone time warp, |a| < 1)
+    theta(t) = Theta s(w(t/T))
+
+s has zero first and second derivatives at 0 and 1, so theta has zero velocity
+and zero acceleration at both ends and is C-infinity in between; w' > 0, so
+theta is strictly increasing inside (0, T). The warp parameter a is solved so
+the critical point (centre of mass straight above the pivot, theta_c =
+pi/2 - atan(h/w), 36.03 deg for this box) is crossed at --critical-fraction of
+T (default 0.5): w(f) = s^-1(theta_c / Theta) gives a = (f - s^-1(...)) / (f - f^2).
+a > 0 slows the approach to the critical point and quickens the settle after
+it, as a human does.
+
+The same run also writes the example TARGET objects into data/targets/
+(or --targets-dir), one JSON per object.
+
+    tools/make_demonstration.py                 # rewrite data/demonstration.json and data/targets/
+    tools/make_demonstration.py -o /tmp/d.json --no-targets
+
+The output is deterministic: same arguments, same bytes.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import pathlib
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+FORMAT = "exemplar-demonstration"
+TARGET_FORMAT = "exemplar-target"
+VERSION = 1
+DIGITS = 10  # decimals kept for times and angles (1e-10 rad, far below any capture's resolution)
+
+# The demonstrated object and its contacts (the paper's example).
+BOX_W, BOX_H = 0.32, 0.44
+MASS = 4.5
+DEPTH = 0.30
+MU_HAND = 0.5
+MU_GROUND = 6.0
+
+
+# ----------------------------------------------------------------------------- profile
+
+def min_jerk(x: float) -> float:
+    """The minimum-jerk blend s(x) = 10x^3 - 15x^4 + 6x^5 on [0, 1]."""
+    return x * x * x * (10.0 + x * (-15.0 + 6.0 * x))
+
+
+def min_jerk_inverse(y: float) -> float:
+    """x in [0, 1] with min_jerk(x) = y (bisection; min_jerk is strictly increasing)."""
+    lo, hi = 0.0, 1.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if min_jerk(mid) < y:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def warp_parameter(critical_fraction: float, critical_angle: float, tumble: float) -> float:
+    """a such that theta(critical_fraction * T) = critical_angle."""
+    f = critical_fraction
+    x = min_jerk_inverse(critical_angle / tumble)
+    return (f - x) / (f - f * f)
+
+
+def theta_profile(t: float, duration: float, tumble: float, a: float) -> float:
+    tau = min(max(t / duration, 0.0), 1.0)
+    return tumble * min_jerk((1.0 - a) * tau + a * tau * tau)
+
+
+# ----------------------------------------------------------------------------- objects
+
+def box(w: float, h: float) -> list:
+    return [[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]]
+
+
+def centroid(vertices: list) -> list:
+    a = cx = cy = 0.0
+    n = len(vertices)
+    for i in range(n):
+        x0, y0 = vertices[i]
+        x1, y1 = vertices[(i + 1) % n]
+        c = x0 * y1 - x1 * y0
+        a += c
+        cx += (x0 + x1) * c
+        cy += (y0 + y1) * c
+    return [cx / (3.0 * a), cy / (3.0 * a)]
+
+
+def r(x: float, digits: int = DIGITS) -> float:
+    """Round for the file; -0.0 becomes 0.0 so the text is stable."""
+    v = round(float(x), digits)
+    return 0.0 if v == 0.0 else v
+
+
+def demonstration(duration: float, rate: float, critical_fraction: float) -> dict:
+    tumble = math.pi / 2.0
+    critical = math.pi / 2.0 - math.atan2(BOX_H, BOX_W)
+    a = warp_parameter(critical_fraction, critical, tumble)
+    if not abs(a) < 1.0:
+        raise ValueError(f"--critical-fraction {critical_fraction}: needs a time warp a = {a:.3f}, "
+                         "outside (-1, 1) where the profile stays monotone")
+    n = int(round(duration * rate))
+    if abs(n - duration * rate) > 1e-9:
+        raise ValueError(f"--duration {duration} s is not a whole number of samples at {rate} Hz")
+    t = [k / rate for k in range(n + 1)]
+    theta = [theta_profile(tk, duration, tumble, a) for tk in t]
+    theta[-1] = tumble  # exact end value
+    com = centroid(box(BOX_W, BOX_H))
+    push_end = 0.7 * duration
+    press_start = 0.15 * duration
+    description = (
+        "Canonical tumbling demonstration for Exemplar, after Pollard & Hodgins, 'Generalizing "
+        "Demonstrated Manipulation Tasks' (Fig 3 top): a 0.32 m wide x 0.44 m high, 4.5 kg box, "
+        "0.30 m deep, tumbled 90 deg counter-clockwise (to the left) about the left end of its "
+        "bottom face. SYNTHESISED, noise-free, by tools/make_demonstration.py: "
+        f"theta(t) = (pi/2) s(w(t/T)), s(x) = 10x^3 - 15x^4 + 6x^5, w(x) = (1-a)x + a x^2, "
+        f"T = {duration:g} s, a = {a:.6f}, so the centre of mass passes over the pivot "
+        f"(theta = {math.degrees(critical):.2f} deg) at t = {critical_fraction * duration:g} s; "
+        "zero velocity and acceleration at both ends. Contacts: the right hand pushes on the right "
+        f"face at 0.8 of its height from 0 to {push_end:g} s, the left hand presses on the top at "
+        f"x = 0.24 m from {press_start:g} s to the end. A real capture is processed into the same "
+        "fields: the box markers give the box pose per frame (rigid fit to the markers' rest "
+        "layout), theta is its rotation about the pivot edge projected on the tumble plane, "
+        "zero-phase low-pass filtered and trimmed to the motion; each hand's markers, expressed in "
+        "the box frame, give a contact while they stay within a few millimetres of a face, its "
+        "point (median over the contact, projected on the face) as edge/u and lateral offset, and "
+        "its active interval."
+    )
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "description": description,
+        "object": {
+            "vertices": box(BOX_W, BOX_H),
+            "com": [r(com[0]), r(com[1])],
+            "mass": MASS,
+            "depth": DEPTH,
+        },
+        "capture_rate": float(rate),
+        "trajectory": {
+            "t": [r(x) for x in t],
+            "theta": [r(x) for x in theta],
+        },
+        "contacts": [
+            {"name": "push", "hand": "right", "edge": 1, "u": 0.8, "lateral": -0.06,
+             "active": [0.0, r(push_end)]},
+            {"name": "press", "hand": "left", "edge": 2, "u": 0.25, "lateral": 0.06,
+             "active": [r(press_start), r(duration)]},
+        ],
+        "mu_hand": MU_HAND,
+        "mu_ground": MU_GROUND,
+    }
+
+
+def pentagon() -> list:
+    """A convex, irregular 'house' pentagon: horizontal bottom face, left face leaning in (tumble 95.7 deg)."""
+    return [[0.0, 0.0], [0.32, 0.0], [0.36, 0.22], [0.18, 0.44], [0.03, 0.30]]
+
+
+TARGETS = {
+    "box-30x52": ("The Fig 3 / Fig 8 target: a taller, narrower box (0.30 x 0.52 m).",
+                  box(0.30, 0.52), None, 5.4, 0.30),
+    "box-tall": ("A taller box (0.30 x 0.50 m): the centre of mass passes over the pivot early (31.0 deg); "
+                 "its pivot-to-COM angle, 59.0 deg, is near the top of the range this demonstration "
+                 "generalises to at beta 0.5 (about 43-60 deg, Fig 8).",
+                 box(0.30, 0.50), None, 5.0, 0.30),
+    "box-wide": ("A wider, squat box (0.40 x 0.40 m): the critical point comes late (45 deg) and the push "
+                 "must lift more weight; pivot-to-COM angle 45 deg, near the bottom of the range.",
+                 box(0.40, 0.40), None, 6.0, 0.30),
+    "box-flat-infeasible": ("A flat box (0.60 x 0.346 m, pivot-to-COM angle 30 deg): outside the range this "
+                            "demonstration generalises to at beta 0.5 (about 43-60 deg, Fig 8). The planner "
+                            "must refuse it: the target's ground contact cannot play the example's ground role.",
+                            box(0.60, round(0.60 * math.tan(math.radians(30)), 4)), None, 5.0, 0.30),
+    "prism-pentagon": ("A pentagonal prism (irregular 'house' profile) with a horizontal bottom face; its left "
+                       "face leans in, so it tumbles 95.7 deg before that face lands.",
+                       pentagon(), None, 5.0, 0.30),
+    "box-heavy": ("The demonstrated box geometry (0.32 x 0.44 m) at twice the mass (9 kg), uniformly filled "
+                  "(the centre of mass is given explicitly, at the centroid).",
+                  box(0.32, 0.44), [0.16, 0.22], 9.0, 0.30),
+}
+
+
+def target(name: str) -> dict:
+    description, vertices, com, mass, depth = TARGETS[name]
+    obj = {"vertices": [[r(x), r(y)] for x, y in vertices]}
+    if com is not None:
+        obj["com"] = [r(com[0]), r(com[1])]
+    obj["mass"] = mass
+    obj["depth"] = depth
+    return {"format": TARGET_FORMAT, "version": VERSION, "description": description, "object": obj}
+
+
+# ----------------------------------------------------------------------------- output
+
+def dumps(value, indent: int = 0) -> str:
+    """JSON with keys in insertion order, lists of numbers (and of number pairs) on one line."""
+    pad = "  " * indent
+    inner = "  " * (indent + 1)
+    if isinstance(value, dict):
+        if not value:
+            return "{}"
+        items = [f"{inner}{json.dumps(k)}: {dumps(v, indent + 1)}" for k, v in value.items()]
+        return "{\n" + ",\n".join(items) + "\n" + pad + "}"
+    if isinstance(value, list):
+        flat = all(not isinstance(v, (dict, list)) for v in value)
+        pairs = all(isinstance(v, list) and all(not isinstance(x, (dict, list)) for x in v) for v in value)
+        if flat or pairs:
+            return "[" + ", ".join(dumps(v, indent + 1) for v in value) + "]"
+        return "[\n" + ",\n".join(inner + dumps(v, indent + 1) for v in value) + "\n" + pad + "]"
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ValueError("non-finite number")
+        return repr(value)
+    return json.dumps(value)
+
+
+def write(path: pathlib.Path, doc: dict) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(dumps(doc) + "\n", encoding="utf-8")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="make_demonstration.py",
+        description="Write the canonical tumbling demonstration (exemplar-demonstration v1) and the "
+                    "example targets (exemplar-target v1). Deterministic. Format: docs/demonstration-format.md.")
+    ap.add_argument("-o", "--out", type=pathlib.Path, default=ROOT / "data" / "demonstration.json",
+                    help="demonstration file to write (default: data/demonstration.json)")
+    ap.add_argument("--targets-dir", type=pathlib.Path, default=None,
+                    help="folder for the target files (default: targets/ beside --out)")
+    ap.add_argument("--no-targets", action="store_true", help="write the demonstration only")
+    ap.add_argument("--duration", type=float, default=3.0, help="motion time T in s (default 3)")
+    ap.add_argument("--rate", type=float, default=120.0, help="capture rate in Hz (default 120)")
+    ap.add_argument("--critical-fraction", type=float, default=0.5,
+                    help="fraction of T at which the centre of mass passes over the pivot (default 0.5)")
+    args = ap.parse_args(argv)
+    try:
+        if not (args.duration > 0 and args.rate > 0):
+            raise ValueError("--duration and --rate must be positive")
+        if not 0.0 < args.critical_fraction < 1.0:
+            raise ValueError("--critical-fraction must be inside (0, 1)")
+        write(args.out, demonstration(args.duration, args.rate, args.critical_fraction))
+        written = [args.out]
+        if not args.no_targets:
+            folder = args.targets_dir if args.targets_dir is not None else args.out.parent / "targets"
+            for name in TARGETS:
+                write(folder / f"{name}.json", target(name))
+                written.append(folder / f"{name}.json")
+    except (ValueError, OSError) as e:
+        print(f"make_demonstration: error: {e}", file=sys.stderr)
+        return 1
+    for p in written:
+        print(p)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
