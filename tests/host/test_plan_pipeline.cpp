@@ -105,3 +105,34 @@ TEST(PlanPipeline, InfeasibleTargetNamesTheFailedCheck) {
     EXPECT_EQ(e.check(), "ground role") << e.what();
   }
 }
+
+TEST(PlanPipeline, FollowsTheDemonstratorsJointsWhenTheFileHasThem) {
+  // Demonstrator joints: the home posture with the waist turned 0.25 rad. The IK
+  // must keep the hands on their contacts and lean towards that reference.
+  Demonstration demo = fx().demo;
+  const Eigen::VectorXd home = fx().scene.home_pose(fx().robot);
+  for (const JointInfo& j : fx().robot.joints()) demo.joint_names.push_back(j.name);
+  demo.joint_rate = demo.capture_rate;
+  for (size_t k = 0; k < demo.t.size(); ++k) {
+    std::vector<double> q(home.data(), home.data() + home.size());
+    q[0] += 0.25;
+    demo.joint_q.push_back(q);
+  }
+  const Target target = target_file("box-30x52.json");
+  const Plan plain = make_plan(fx().demo, target, fx().robot, fx().scene);
+  const Plan following = make_plan(demo, target, fx().robot, fx().scene);
+  check_plan(following, target);
+  // The hands pin most of the arm; the redundant waist yaw moves towards the
+  // demonstrator's by a good part of the 0.25 rad offset (measured: 0.13 rad).
+  const double shift = (following.q.col(0) - plain.q.col(0)).mean();
+  EXPECT_GT(shift, 0.1) << "waist yaw moved by " << shift << " rad towards the demonstrator's";
+  EXPECT_LT(shift, 0.25 + 1e-9);
+}
+
+TEST(PlanPipeline, DemonstratorJointNamesMustExistOnTheRobot) {
+  Demonstration demo = fx().demo;
+  demo.joint_names = {"tail_wag"};
+  demo.joint_rate = 120;
+  demo.joint_q.assign(demo.t.size(), std::vector<double>{0.0});
+  EXPECT_THROW(make_plan(demo, target_file("box-30x52.json"), fx().robot, fx().scene), InputError);
+}
