@@ -14,6 +14,7 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 # The project .venv (tools/bootstrap.sh); its python draws the plots.
 set(EXEMPLAR_VENV ${CMAKE_SOURCE_DIR}/.venv CACHE PATH "Project Python venv")
 
+add_subdirectory(lcmtypes)
 add_subdirectory(host)
 enable_testing()
 add_subdirectory(tests/host)

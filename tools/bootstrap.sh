@@ -4,7 +4,8 @@
 #      as root it runs apt-get, otherwise it prints the exact line and stops);
 #   2. the project .venv with the pinned wheels of tools/requirements.txt
 #      (re-installed only when that file changes), and a .pth file that puts
-#      tools/ on the venv's path so `import exemplar` works.
+#      tools/ (the `exemplar` package) and the generated LCM Python types
+#      (build/lcmtypes/python, `exemplar_lcm`) on the venv's path.
 # Safe to run on every `make`: when everything is there it prints nothing.
 set -euo pipefail
 
@@ -42,7 +43,8 @@ fi
 
 site=$("$venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
 pth="$site/exemplar-tools.pth"
-[[ -f $pth && $(cat "$pth") == "$root/tools" ]] || echo "$root/tools" > "$pth"
+want_pth=$(printf '%s\n%s' "$root/tools" "$root/build/lcmtypes/python")
+[[ -f $pth && $(cat "$pth") == "$want_pth" ]] || echo "$want_pth" > "$pth"
 
 # The wheel's lcm-gen must be the one the build uses (Debian's 1.3.1 may sit in /usr).
 [[ -x $venv/bin/lcm-gen ]] || { echo "bootstrap: $venv/bin/lcm-gen missing after install" >&2; exit 1; }
