@@ -18,6 +18,7 @@ for vary in aspect mu beta; do
 done
 echo "== plan: shipped demonstration -> 0.30 x 0.52 m, 5.4 kg box (Eq 13, forces, IK, table)"
 "$plan" plan "$root/data/demonstration.json" "$root/data/targets/box-30x52.json" -o "$out/plan.bin" --report "$out/plan"
-"$plan" inspect "$out/plan.bin" | head -n 25
+"$plan" inspect "$out/plan.bin" > "$out/plan-inspect.txt"
+sed -n "1,16p" "$out/plan-inspect.txt"
 echo "== outputs in $out:"
 ls -1 "$out" "$out/plan"
