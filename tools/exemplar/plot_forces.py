@@ -38,7 +38,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-import warnings
 
 import matplotlib
 
@@ -50,6 +49,7 @@ from matplotlib.patches import FancyArrowPatch, Polygon, Rectangle  # noqa: E402
 from matplotlib.path import Path  # noqa: E402
 
 from exemplar.plot_regions import CONTACT_COLOURS, GROUND_COLOUR, InputError, load_json, num, req  # noqa: E402
+from exemplar import plot_cli  # noqa: E402
 
 FIGSIZE = (24.0, 8.0)  # inches
 DPI = 100
@@ -496,17 +496,7 @@ def main(argv=None):
                                              "tumble) like the paper's Fig 3.")
     ap.add_argument("forces", help="FORCES.json written by the planner")
     ap.add_argument("out", help="output PNG")
-    args = ap.parse_args(argv)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            F = Forces(load_json(args.forces))
-            plot(F, args.out)
-    except Exception as e:  # one line on stderr, whatever went wrong
-        msg = " ".join(str(e).split()) or type(e).__name__
-        print(f"plot_forces: error: {msg}", file=sys.stderr)
-        return 1
-    return 0
+    return plot_cli.run("plot_forces", ap, lambda a: plot(Forces(load_json(a.forces)), a.out), argv)
 
 
 if __name__ == "__main__":

@@ -31,7 +31,6 @@ import math
 import pathlib
 import re
 import sys
-import warnings
 
 import matplotlib
 
@@ -42,6 +41,7 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 from exemplar.plot_regions import InputError, load_json, num, req  # noqa: E402
+from exemplar import plot_cli  # noqa: E402
 
 COLS = 7
 DPI = 100
@@ -370,19 +370,13 @@ def main(argv=None):
                                              "limits; also OUT-torque.png when the file has torques.")
     ap.add_argument("joints", help="JOINTS.json written by the planner")
     ap.add_argument("out", help="output PNG (the torque figure goes beside it as <name>-torque.png)")
-    args = ap.parse_args(argv)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            J = Joints(load_json(args.joints))
-            plot_positions(J, args.out)
-            if J.has_torque:
-                plot_torques(J, torque_path(args.out))
-    except Exception as e:  # one line on stderr, whatever went wrong
-        msg = " ".join(str(e).split()) or type(e).__name__
-        print(f"plot_joints: error: {msg}", file=sys.stderr)
-        return 1
-    return 0
+    def draw(a):
+        J = Joints(load_json(a.joints))
+        plot_positions(J, a.out)
+        if J.has_torque:
+            plot_torques(J, torque_path(a.out))
+
+    return plot_cli.run("plot_joints", ap, draw, argv)
 
 
 if __name__ == "__main__":

@@ -22,7 +22,6 @@ import argparse
 import json
 import math
 import sys
-import warnings
 
 import matplotlib
 
@@ -32,6 +31,8 @@ import numpy as np  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import FancyArrowPatch, Patch, Polygon, Rectangle, Wedge  # noqa: E402
 from matplotlib.ticker import FuncFormatter, MultipleLocator  # noqa: E402
+
+from exemplar import plot_cli  # noqa: E402
 
 FIGSIZE = (18.0, 7.0)  # inches
 DPI = 100
@@ -680,17 +681,7 @@ def main(argv=None):
                                  description="Plot a REGIONS.json (exemplar-plan regions) like the paper's Fig 7.")
     ap.add_argument("regions", help="REGIONS.json written by exemplar-plan regions")
     ap.add_argument("out", help="output PNG")
-    args = ap.parse_args(argv)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            R = Regions(load_json(args.regions))
-            plot(R, args.out)
-    except Exception as e:  # one line on stderr, whatever went wrong
-        msg = " ".join(str(e).split()) or type(e).__name__
-        print(f"plot_regions: error: {msg}", file=sys.stderr)
-        return 1
-    return 0
+    return plot_cli.run("plot_regions", ap, lambda a: plot(Regions(load_json(a.regions)), a.out), argv)
 
 
 if __name__ == "__main__":

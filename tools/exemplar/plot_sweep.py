@@ -21,7 +21,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-import warnings
 
 import matplotlib
 
@@ -32,6 +31,7 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch, Polygon, Rectangle, Wedge  # noqa: E402
 
 from exemplar.plot_regions import InputError, colour, fmt_num, load_json, num, opt_num, req  # noqa: E402
+from exemplar import plot_cli  # noqa: E402
 
 DPI = 100
 FIGSIZES = {"aspect": (15.0, 6.5), "mu": (9.0, 7.0), "beta": (9.0, 7.0)}  # inches
@@ -349,16 +349,7 @@ def main(argv=None):
     ap.add_argument("sweep", help="SWEEP.json")
     ap.add_argument("out", help="output PNG")
     ap.add_argument("--fraction", action="store_true", help="plot region length as a fraction of the perimeter")
-    args = ap.parse_args(argv)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            plot(Sweep(load_json(args.sweep)), args.out, args.fraction)
-    except Exception as e:  # one line on stderr, whatever went wrong
-        msg = " ".join(str(e).split()) or type(e).__name__
-        print(f"plot_sweep: error: {msg}", file=sys.stderr)
-        return 1
-    return 0
+    return plot_cli.run("plot_sweep", ap, lambda a: plot(Sweep(load_json(a.sweep)), a.out, a.fraction), argv)
 
 
 if __name__ == "__main__":
