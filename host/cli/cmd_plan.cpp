@@ -37,23 +37,20 @@ void write_report(const std::string& dir, const Plan& plan, const Demonstration&
   std::fprintf(stderr, "report: %s/{summary.json, regions.png, fig3-forces.png, joints.png}\n", dir.c_str());
 }
 
+// Parses a file; errors inside it name the file before the field.
+template <class Parse>
+auto parse_file(const std::string& path, Parse parse) {
+  try {
+    return parse(read_json_file(path));
+  } catch (const InputError& e) {
+    if (e.field() == path) throw;
+    throw InputError(path + ": " + e.field(), std::string(e.what()).substr(e.field().size() + 2));
+  }
+}
+
 int run_plan(const PlanArgs& a) {
-  const Demonstration demo = [&] {
-    try {
-      return parse_demonstration(read_json_file(a.demo));
-    } catch (const InputError& e) {
-      if (e.field() == a.demo) throw;
-      throw InputError(a.demo + ": " + e.field(), std::string(e.what()).substr(e.field().size() + 2));
-    }
-  }();
-  const Target target = [&] {
-    try {
-      return parse_target(read_json_file(a.target));
-    } catch (const InputError& e) {
-      if (e.field() == a.target) throw;
-      throw InputError(a.target + ": " + e.field(), std::string(e.what()).substr(e.field().size() + 2));
-    }
-  }();
+  const Demonstration demo = parse_file(a.demo, parse_demonstration);
+  const Target target = parse_file(a.target, parse_target);
   const RobotModel robot = RobotModel::load(a.robot);
   const Scene scene = Scene::load(a.scene);
   PlanOptions opt = a.options;
