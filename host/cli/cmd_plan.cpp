@@ -44,7 +44,7 @@ auto parse_file(const std::string& path, Parse parse) {
     return parse(read_json_file(path));
   } catch (const InputError& e) {
     if (e.field() == path) throw;
-    throw InputError(path + ": " + e.field(), std::string(e.what()).substr(e.field().size() + 2));
+    throw InputError(path + ": " + e.field(), e.message());
   }
 }
 

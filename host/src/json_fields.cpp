@@ -61,8 +61,7 @@ Object parse_object(const Json& j, const std::string& path, std::vector<std::str
   try {
     return make_object(std::move(verts), com);
   } catch (const InputError& e) {
-    const std::string what = std::string(e.what()).substr(e.field().size() + 2);
-    throw InputError(join(path, e.field().c_str()), what);
+    throw InputError(join(path, e.field().c_str()), e.message());
   }
 }
 

@@ -20,12 +20,13 @@ using Vec3 = Eigen::Vector3d;
 // Bad input: `field` is a JSON-style path ("target.vertices[2]"), `what` says what is wrong.
 class InputError : public std::runtime_error {
  public:
-  InputError(std::string field, const std::string& what)
-      : std::runtime_error(field + ": " + what), field_(std::move(field)) {}
+  InputError(std::string field, std::string what)
+      : std::runtime_error(field + ": " + what), field_(std::move(field)), message_(std::move(what)) {}
   const std::string& field() const { return field_; }
+  const std::string& message() const { return message_; }  // what() without the field
 
  private:
-  std::string field_;
+  std::string field_, message_;
 };
 
 // A validated planar object: convex polygon, counter-clockwise, in its resting pose.
