@@ -54,12 +54,13 @@ void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity) {
 
 bool is_active(const DemoContact& c, double t) { return t >= c.t_on && t <= c.t_off; }
 
-// Stand-off of an inactive hand: 0 in its active window, rising smoothly to
-// `clearance` within `approach` seconds of it.
+// Stand-off of an inactive hand: 0 in its active window, rising to `clearance`
+// within `approach` seconds of it along a quintic (C2: no acceleration step
+// for the inverse dynamics to turn into a torque spike).
 double standoff(const DemoContact& c, double t, const PlanOptions& o) {
   const double gap = t < c.t_on ? c.t_on - t : (t > c.t_off ? t - c.t_off : 0.0);
   const double s = std::clamp(gap / o.approach, 0.0, 1.0);
-  return o.clearance * s * s * (3 - 2 * s);
+  return o.clearance * s * s * s * (10 + s * (6 * s - 15));
 }
 
 // Central differences (second-order one-sided at the ends) along the rows.
