@@ -29,6 +29,7 @@ demo: build
 bench: build
 	@$(BUILD)/bin/exemplar-bench-regions
 	@$(BUILD)/bin/exemplar-bench-plan
+	@$(BUILD)/bin/exemplar-bench-fw
 
 clean:
 	rm -rf $(BUILD) out

@@ -1,0 +1,197 @@
+/* LCM <-> core structs. Every array the firmware decodes is fixed-size; a
+ * num_joints outside 0..24 is counted as an rx error and dropped. */
+#include "lcm_transport.h"
+
+#include <lcm/lcm.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "exemplar_box_state_t.h"
+#include "exemplar_fw_command_t.h"
+#include "exemplar_fw_status_t.h"
+#include "exemplar_joint_command_t.h"
+#include "exemplar_joint_state_t.h"
+#include "exemplar_plan_ack_t.h"
+#include "exemplar_plan_chunk_t.h"
+#include "exemplar_telemetry_t.h"
+
+static lcm_t *g_lcm;
+static app_t *g_app;
+
+static void on_joint_state(const lcm_recv_buf_t *rb, const char *ch, const exemplar_joint_state_t *m, void *u)
+{
+    fw_joint_state_t js;
+    int j;
+    (void)rb; (void)ch; (void)u;
+    if (m->num_joints < 0 || m->num_joints > FW_MAX_JOINTS) {
+        g_app->fw.rx_errors++;
+        return;
+    }
+    js.step = m->step;
+    js.num_joints = m->num_joints;
+    for (j = 0; j < FW_MAX_JOINTS; ++j) {
+        js.q[j] = m->position[j];
+        js.qd[j] = m->velocity[j];
+        js.tau[j] = m->torque[j];
+    }
+    app_on_joint_state(g_app, &js, m->utime);
+}
+
+static void on_box_state(const lcm_recv_buf_t *rb, const char *ch, const exemplar_box_state_t *m, void *u)
+{
+    (void)rb; (void)ch; (void)u;
+    app_on_box_state(g_app, m->valid != 0, m->theta, m->utime, m->capture_utime);
+}
+
+static void on_command(const lcm_recv_buf_t *rb, const char *ch, const exemplar_fw_command_t *m, void *u)
+{
+    fw_command_t c;
+    (void)rb; (void)ch; (void)u;
+    c.sequence = m->sequence;
+    c.command = m->command;
+    c.box_kp = m->box_kp;
+    c.box_kd = m->box_kd;
+    c.joint_gain_scale = m->joint_gain_scale;
+    app_on_command(g_app, &c);
+}
+
+static void on_chunk(const lcm_recv_buf_t *rb, const char *ch, const exemplar_plan_chunk_t *m, void *u)
+{
+    fw_chunk_t c;
+    (void)rb; (void)ch; (void)u;
+    c.upload_id = m->upload_id;
+    c.total_size = m->total_size;
+    c.plan_crc = (uint32_t)m->plan_crc;
+    c.offset = m->offset;
+    c.length = m->length;
+    c.data = (const uint8_t *)m->data;
+    app_on_chunk(g_app, &c);
+}
+
+static void send_command(void *ctx, int64_t utime_us, int64_t sequence, const fw_joint_command_t *c)
+{
+    exemplar_joint_command_t m;
+    int j;
+    (void)ctx;
+    memset(&m, 0, sizeof m);
+    m.utime = utime_us;
+    m.step = c->step;
+    m.sequence = sequence;
+    m.mode = (int8_t)c->mode;
+    m.num_joints = (int8_t)c->num_joints;
+    for (j = 0; j < FW_MAX_JOINTS; ++j) m.torque[j] = c->torque[j];
+    exemplar_joint_command_t_publish(g_lcm, "EXEMPLAR_JOINT_COMMAND", &m);
+}
+
+static void send_status(void *ctx, const app_status_t *s)
+{
+    exemplar_fw_status_t m;
+    (void)ctx;
+    memset(&m, 0, sizeof m);
+    m.utime = s->utime;
+    m.state = (int8_t)s->state;
+    m.fault_bits = (int32_t)s->fault_bits;
+    m.last_refusal = s->last_refusal;
+    m.last_command_sequence = s->last_command_sequence;
+    m.cycles = s->cycles;
+    m.overruns = s->overruns;
+    m.stale_joint_states = s->stale_joint_states;
+    m.stale_box_states = s->stale_box_states;
+    m.rx_errors = s->rx_errors;
+    m.plan_time = s->plan_time;
+    m.period_mean_us = s->period_mean_us;
+    m.period_max_error_us = s->period_max_error_us;
+    m.step_max_us = s->step_max_us;
+    m.fault_cycle = s->fault_cycle;
+    m.joint_state_step = s->joint_state_step;
+    m.plan_crc = (int32_t)s->plan_crc;
+    m.upload_id = s->upload_id;
+    m.upload_next_offset = s->upload_next_offset;
+    m.upload_status = (int8_t)s->upload_status;
+    m.timing = (int8_t)s->timing;
+    exemplar_fw_status_t_publish(g_lcm, "EXEMPLAR_FW_STATUS", &m);
+}
+
+static void send_telemetry(void *ctx, int64_t utime_us, int64_t cycle, int state, int num_joints, const fw_terms_t *t)
+{
+    exemplar_telemetry_t m;
+    int j;
+    (void)ctx;
+    memset(&m, 0, sizeof m);
+    m.utime = utime_us;
+    m.cycle = cycle;
+    m.state = (int8_t)state;
+    m.plan_time = t->plan_time;
+    m.box_theta_des = t->box_theta_des;
+    m.box_theta = t->box_theta;
+    m.box_thetad_des = t->box_thetad_des;
+    m.box_thetad = t->box_thetad;
+    m.box_tau_servo = t->box_tau_servo;
+    m.force_scale = t->force_scale;
+    m.num_joints = (int8_t)num_joints;
+    for (j = 0; j < FW_MAX_JOINTS; ++j) {
+        m.q_des[j] = t->q_des[j];
+        m.q[j] = t->q[j];
+        m.tau_pd[j] = t->tau_pd[j];
+        m.tau_ff[j] = t->tau_ff[j];
+        m.tau_cmd[j] = t->tau_cmd[j];
+    }
+    exemplar_telemetry_t_publish(g_lcm, "EXEMPLAR_TELEMETRY", &m);
+}
+
+static void send_ack(void *ctx, int64_t utime_us, const fw_ack_t *a)
+{
+    exemplar_plan_ack_t m;
+    (void)ctx;
+    memset(&m, 0, sizeof m);
+    m.utime = utime_us;
+    m.upload_id = a->upload_id;
+    m.next_offset = a->next_offset;
+    m.status = (int8_t)a->status;
+    m.reason = a->reason;
+    exemplar_plan_ack_t_publish(g_lcm, "EXEMPLAR_PLAN_ACK", &m);
+}
+
+static int get_fileno(void *ctx)
+{
+    (void)ctx;
+    return lcm_get_fileno(g_lcm);
+}
+
+static int handle(void *ctx)
+{
+    (void)ctx;
+    return lcm_handle(g_lcm);
+}
+
+int lcm_transport_open(const char *url, app_t *app, app_transport_t *tx)
+{
+    g_lcm = lcm_create(url);
+    if (!g_lcm) {
+        fprintf(stderr, "exemplar-fw: cannot create LCM for '%s'\n", url ? url : "(default)");
+        return -1;
+    }
+    g_app = app;
+    tx->ctx = NULL;
+    tx->command = send_command;
+    tx->status = send_status;
+    tx->telemetry = send_telemetry;
+    tx->ack = send_ack;
+    tx->fileno = get_fileno;
+    tx->handle = handle;
+    return 0;
+}
+
+void lcm_transport_subscribe(void)
+{
+    exemplar_joint_state_t_subscribe(g_lcm, "EXEMPLAR_JOINT_STATE", on_joint_state, NULL);
+    exemplar_box_state_t_subscribe(g_lcm, "EXEMPLAR_BOX_STATE", on_box_state, NULL);
+    exemplar_fw_command_t_subscribe(g_lcm, "EXEMPLAR_FW_COMMAND", on_command, NULL);
+    exemplar_plan_chunk_t_subscribe(g_lcm, "EXEMPLAR_PLAN_CHUNK", on_chunk, NULL);
+}
+
+void lcm_transport_close(void)
+{
+    if (g_lcm) lcm_destroy(g_lcm);
+    g_lcm = NULL;
+}

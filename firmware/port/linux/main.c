@@ -1,0 +1,74 @@
+/* exemplar-fw: the servo loop on Linux (options, robot identity, transport,
+ * optional plan preload, then the real-time or lockstep loop until SIGINT/SIGTERM). */
+#include <signal.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "app.h"
+#include "clock.h"
+#include "files.h"
+#include "lcm_transport.h"
+#include "options.h"
+
+static volatile sig_atomic_t g_stop;
+static app_t g_app;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    g_stop = 1;
+}
+
+int main(int argc, char **argv)
+{
+    fw_options_t opt;
+    fw_config_t cfg;
+    fw_robot_t robot;
+    app_transport_t tx;
+    struct sigaction sa;
+    int r, timing;
+    uint32_t identity;
+
+    r = fw_parse_options(argc, argv, &opt);
+    if (r >= 0) return r;
+    if (file_crc32(opt.robot_urdf, &identity) != 0) {
+        fprintf(stderr, "exemplar-fw: --robot %s: cannot read the URDF (the robot identity is its CRC-32)\n",
+                opt.robot_urdf);
+        return 1;
+    }
+    robot.identity = identity;
+    robot.joints = (uint16_t)opt.joints;
+    fw_config_default(&cfg, &robot);
+    cfg.period_ns = (int64_t)(1e9 / opt.rate_hz + 0.5);
+    cfg.approach_ns = (int64_t)(opt.approach_s * 1e9 + 0.5);
+
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+
+    if (lcm_transport_open(opt.lcm_url, &g_app, &tx) != 0) return 1;
+    timing = opt.lockstep ? APP_TIMING_LOCKSTEP : APP_TIMING_TIMER;
+    app_init(&g_app, &cfg, &tx, timing, opt.rate_hz);
+    g_app.quiet = opt.quiet;
+    g_app.stop = &g_stop;
+    if (opt.plan_file && app_preload(&g_app, opt.plan_file) != 0) {
+        lcm_transport_close();
+        return 1;
+    }
+    lcm_transport_subscribe();
+    if (!opt.lockstep && opt.realtime && clock_try_realtime()) g_app.timing = APP_TIMING_TIMER_FIFO;
+    if (!opt.quiet)
+        fprintf(stderr, "exemplar-fw: robot 0x%08x (%d joints), %s at %g Hz%s\n", robot.identity, opt.joints,
+                opt.lockstep ? "lockstep" : "timer", opt.rate_hz,
+                g_app.timing == APP_TIMING_TIMER_FIFO ? ", SCHED_FIFO" : "");
+    app_publish_status(&g_app);
+    r = opt.lockstep ? run_lockstep(&g_app, opt.rate_hz, opt.lockstep_timeout_s) : run_realtime(&g_app, opt.rate_hz);
+    app_publish_status(&g_app);
+    if (!opt.quiet)
+        fprintf(stderr, "exemplar-fw: stopped after %lld cycles (%lld overruns), state %d, faults 0x%x\n",
+                (long long)g_app.fw.cycles, (long long)g_app.stats.overruns, (int)g_app.fw.state,
+                g_app.fw.fault_bits);
+    lcm_transport_close();
+    return r;
+}

@@ -1,0 +1,118 @@
+/* exemplar-fw's command line: defaults, parsing, --help. */
+#include "options.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifndef EXEMPLAR_FW_DEFAULT_URDF
+#define EXEMPLAR_FW_DEFAULT_URDF "data/robot/humanoid.urdf"
+#endif
+#ifndef EXEMPLAR_FW_ROBOT_JOINTS
+#define EXEMPLAR_FW_ROBOT_JOINTS 17
+#endif
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: exemplar-fw --transport lcm [--lcm-url URL] [--rate 1000] [--lockstep] [--plan FILE]\n"
+            "\n"
+            "The Exemplar servo loop (Fig 11) on Linux: the portable C99 core with an LCM\n"
+            "transport, on its own absolute-time timer (SCHED_FIFO when allowed) or in\n"
+            "lockstep with a simulator. Channels and messages: lcmtypes/README.md; states,\n"
+            "faults, control law: firmware/README.md.\n"
+            "\n"
+            "  --transport T        lcm (can: not built yet, issue 7)\n"
+            "  --lcm-url URL        LCM provider URL (default: LCM's, or $LCM_DEFAULT_URL)\n"
+            "  --rate HZ            control rate in Hz (default 1000)\n"
+            "  --lockstep           one control step per joint_state_t received, answered\n"
+            "                       with the joint_command_t of the same step\n"
+            "  --plan FILE          load this plan table at start (state LOADED)\n"
+            "  --robot URDF         robot whose plans are accepted: identity = CRC-32 of the\n"
+            "                       file (default %s)\n"
+            "  --joints N           the robot's actuated joints (default %d)\n"
+            "  --approach S         ARMED: seconds to move to the plan's first pose (default 1)\n"
+            "  --lockstep-timeout S lockstep: without a joint state for S seconds while\n"
+            "                       driving, step on the timer (faults follow) (default 0.5)\n"
+            "  --no-realtime        do not try SCHED_FIFO / mlockall\n"
+            "  --quiet              no progress lines on stderr\n"
+            "  -h, --help           this text\n",
+            EXEMPLAR_FW_DEFAULT_URDF, EXEMPLAR_FW_ROBOT_JOINTS);
+}
+
+static int number(const char *name, const char *s, double lo, double hi, double *out)
+{
+    char *end = NULL;
+    const double v = s ? strtod(s, &end) : 0.0;
+    if (!s || end == s || *end != '\0' || !(v >= lo && v <= hi)) {
+        fprintf(stderr, "exemplar-fw: %s needs a number in [%g, %g], got '%s'\n", name, lo, hi, s ? s : "");
+        return 0;
+    }
+    *out = v;
+    return 1;
+}
+
+int fw_parse_options(int argc, char **argv, fw_options_t *o)
+{
+    int i;
+    double v;
+    memset(o, 0, sizeof *o);
+    o->transport = NULL;
+    o->rate_hz = 1000.0;
+    o->robot_urdf = EXEMPLAR_FW_DEFAULT_URDF;
+    o->joints = EXEMPLAR_FW_ROBOT_JOINTS;
+    o->approach_s = 1.0;
+    o->lockstep_timeout_s = 0.5;
+    o->realtime = 1;
+    for (i = 1; i < argc; ++i) {
+        const char *a = argv[i];
+        const char *next = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(a, "--transport") && next) {
+            o->transport = argv[++i];
+        } else if (!strcmp(a, "--lcm-url") && next) {
+            o->lcm_url = argv[++i];
+        } else if (!strcmp(a, "--rate")) {
+            if (!number(a, next, 1.0, 20000.0, &o->rate_hz)) return 2;
+            ++i;
+        } else if (!strcmp(a, "--lockstep")) {
+            o->lockstep = 1;
+        } else if (!strcmp(a, "--plan") && next) {
+            o->plan_file = argv[++i];
+        } else if (!strcmp(a, "--robot") && next) {
+            o->robot_urdf = argv[++i];
+        } else if (!strcmp(a, "--joints")) {
+            if (!number(a, next, 1.0, 24.0, &v)) return 2;
+            o->joints = (int)v;
+            ++i;
+        } else if (!strcmp(a, "--approach")) {
+            if (!number(a, next, 0.0, 60.0, &o->approach_s)) return 2;
+            ++i;
+        } else if (!strcmp(a, "--lockstep-timeout")) {
+            if (!number(a, next, 0.001, 3600.0, &o->lockstep_timeout_s)) return 2;
+            ++i;
+        } else if (!strcmp(a, "--no-realtime")) {
+            o->realtime = 0;
+        } else if (!strcmp(a, "--quiet")) {
+            o->quiet = 1;
+        } else {
+            fprintf(stderr, "exemplar-fw: unknown or incomplete option '%s' (see --help)\n", a);
+            return 2;
+        }
+    }
+    if (!o->transport) {
+        fprintf(stderr, "exemplar-fw: --transport is required (lcm; see --help)\n");
+        return 2;
+    }
+    if (!strcmp(o->transport, "can")) {
+        fprintf(stderr, "exemplar-fw: --transport can: not built yet: issue 7\n");
+        return 2;
+    }
+    if (strcmp(o->transport, "lcm") != 0) {
+        fprintf(stderr, "exemplar-fw: unknown transport '%s' (lcm; can arrives with issue 7)\n", o->transport);
+        return 2;
+    }
+    return -1;
+}
