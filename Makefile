@@ -30,6 +30,7 @@ bench: build
 	@$(BUILD)/bin/exemplar-bench-regions
 	@$(BUILD)/bin/exemplar-bench-plan
 	@$(BUILD)/bin/exemplar-bench-fw
+	@$(BUILD)/bin/exemplar-bench-sim
 
 clean:
 	rm -rf $(BUILD) out

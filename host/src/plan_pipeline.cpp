@@ -78,7 +78,10 @@ std::pair<float, float> joint_gains(const std::string& name) {
   if (name.find("waist") != std::string::npos) return {200.0f, 20.0f};
   if (name.find("shoulder") != std::string::npos) return {100.0f, 8.0f};
   if (name.find("elbow") != std::string::npos) return {60.0f, 5.0f};
-  return {10.0f, 0.8f};  // wrists
+  // Wrists: the wrist yaw turns only the hand sphere (0.41 g m^2), so at 1 kHz a
+  // damping of 0.8 sits at 1.95 of the discrete stability limit of 2 and rings
+  // at its torque limit in the simulator; 0.4 keeps a 2x margin (sim/README.md).
+  return {10.0f, 0.4f};
 }
 
 // The demonstrator's joints resampled at the plan times, in the robot's order.

@@ -1,0 +1,67 @@
+// exemplar-sim: load the inputs, build the world, open LCM and run the loop
+// until the duration or a signal; a summary line on stderr at the end.
+#include "sim_options.hpp"
+
+#include "lcm_transport.hpp"
+#include "contacts.hpp"
+#include "prism_colliders.hpp"
+#include "sim_loop.hpp"
+#include "state_publisher.hpp"
+#include "truth_log.hpp"
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop.store(true); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace exemplar::sim;
+  const SimOptions opt = parse_sim_options(argc, argv);
+  try {
+    const SimInputs in = load_inputs(opt.paths);
+    SimWorld world(in.robot, in.q0, in.scene, in.target, in.scenario, opt.world);
+    LcmTransport transport(opt.lcm_url);
+    std::unique_ptr<TruthLog> log;
+    if (!opt.log_truth.empty()) log = std::make_unique<TruthLog>(opt.log_truth);
+    StatePublisher publisher(world, transport, opt.truth_every, std::move(log));
+
+    const Eigen::Vector3d pivot = world.box().pivot_world();
+    std::fprintf(stderr, "exemplar-sim: robot %s (%zu joints) at %s; box %s %.2f kg, pivot at (%.3f, %.3f, %.3f) m, theta %.3f rad\n",
+                 in.robot.name.c_str(), in.robot.dof(), in.q0_source.c_str(), opt.paths.target.c_str(),
+                 world.box().prism().mass, pivot.x(), pivot.y(), pivot.z(), world.box().theta());
+    for (int h = 0; h < 2; ++h)
+      std::fprintf(stderr, "exemplar-sim: %s hand %.1f mm from the box\n", h == 0 ? "right" : "left",
+                   1e3 * (prism_signed_distance(world.robot().hand_center(h), world.box().prism(), world.box().pose()) -
+                          world.robot().hand_radius(h)));
+
+    for (const Penetration& p : arm_box_penetrations(world.robot(), world.box()))
+      std::fprintf(stderr, "exemplar-sim: warning: at the initial posture %s is %.1f mm inside the box (%s)\n",
+                   p.link.c_str(), 1e3 * p.depth,
+                   world.options().contact.arms_with_box ? "it will push the box away; scenario contacts.arms_with_box false lets arms pass through"
+                                                         : "arms pass through the box: contacts.arms_with_box is false");
+
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    SimLoop loop(world, publisher, transport, opt.loop, std::cerr);
+    const LoopStats s = loop.run(g_stop);
+    std::fprintf(stderr,
+                 "exemplar-sim: done: %lld steps (%.3f s simulated, %lld under command) in %.3f s wall (%.0f steps/s); "
+                 "%lld limp episodes, %lld stale and %lld bad commands, %lld undecodable\n",
+                 static_cast<long long>(s.steps), world.time(), static_cast<long long>(s.commanded_steps), s.wall_seconds,
+                 s.wall_seconds > 0 ? static_cast<double>(s.steps) / s.wall_seconds : 0.0,
+                 static_cast<long long>(s.limp_episodes), static_cast<long long>(s.stale_commands),
+                 static_cast<long long>(s.bad_commands), static_cast<long long>(transport.rx_errors()));
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "exemplar-sim: error: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,54 @@
+// parse_sim_options: the flags of exemplar-sim and their defaults.
+#include "sim_options.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdlib>
+#include <iostream>
+
+namespace exemplar::sim {
+
+SimOptions parse_sim_options(int argc, char** argv) {
+  SimOptions o;
+  o.paths.robot = EXEMPLAR_DATA "/robot/humanoid.urdf";
+  o.paths.scene = EXEMPLAR_DATA "/scene.json";
+  o.paths.target = EXEMPLAR_DATA "/targets/box-30x52.json";
+  std::string stepper = "full";
+  CLI::App app{
+      "exemplar-sim: the ODE humanoid that stands in for the robot. Publishes joint_state_t, box_state_t\n"
+      "(vision), sim_truth_t and sim_status_t, takes joint_command_t torques (channels: lcmtypes/README.md).\n"
+      "It holds at step 0 until the first command (joint state 0 again every 50 ms), goes limp with a\n"
+      "message if commands stop for 100 ms, and resumes when they return. See sim/README.md.",
+      "exemplar-sim"};
+  app.add_flag("--lockstep", o.loop.lockstep,
+               "one physics step per joint_command_t answering the step just published (deterministic, as fast as "
+               "the firmware answers); default: real time, 1 kHz wall clock, latest command");
+  app.add_option("--scenario", o.paths.scenario, "scenario JSON (box offset/yaw/tilt, frictions, mass, vision, encoders, push, seed)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--target", o.paths.target, "target object file (data/targets/*.json): the box")->capture_default_str();
+  app.add_option("--scene", o.paths.scene, "scene file: table height, pivot, tumble plane")->capture_default_str();
+  app.add_option("--robot", o.paths.robot, "robot URDF (the planner's)")->capture_default_str();
+  app.add_option("--plan", o.paths.plan, "plan table: start the robot at its q row 0 (default: the scene's home pose)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--lcm-url", o.lcm_url, "LCM URL (default: LCM_DEFAULT_URL or udpm://239.255.76.67:7667?ttl=0)");
+  app.add_option("--duration", o.loop.duration, "stop after this much simulated time, s (0: run until SIGINT/SIGTERM)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--log-truth", o.log_truth, "also write sim_truth_t to this LCM log file (python: lcm.EventLog)");
+  app.add_option("--truth-every", o.truth_every, "publish (and log) sim_truth_t every N steps")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--stepper", stepper, "ODE stepper: full (dWorldStep) or quick (dWorldQuickStep)")
+      ->check(CLI::IsMember({"full", "quick"}))->capture_default_str();
+  int64_t timeout_ms = o.loop.command_timeout_us / 1000;
+  app.add_option("--command-timeout-ms", timeout_ms, "no joint command this long: limp, with a message")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    std::exit(app.exit(e) == 0 ? 0 : 2);
+  }
+  o.loop.command_timeout_us = timeout_ms * 1000;
+  o.world.stepper = stepper == "quick" ? Stepper::Quick : Stepper::Full;
+  return o;
+}
+
+}  // namespace exemplar::sim

@@ -1,0 +1,24 @@
+// exemplar-sim's command line (CLI11): what to load, how to run, where to talk.
+#pragma once
+
+#include "sim_inputs.hpp"
+#include "sim_loop.hpp"
+#include "sim_world.hpp"
+
+#include <string>
+
+namespace exemplar::sim {
+
+struct SimOptions {
+  InputPaths paths;
+  LoopOptions loop;
+  WorldOptions world;
+  std::string lcm_url;
+  std::string log_truth;
+  int truth_every = 1;
+};
+
+// Parses argv; on --help or a usage error prints and exits (0 / 2).
+SimOptions parse_sim_options(int argc, char** argv);
+
+}  // namespace exemplar::sim

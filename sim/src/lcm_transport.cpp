@@ -1,0 +1,47 @@
+// LcmTransport: publish, poll and decode.
+#include "lcm_transport.hpp"
+
+#include <poll.h>
+#include <time.h>
+
+#include <stdexcept>
+
+namespace exemplar::sim {
+
+LcmTransport::LcmTransport(const std::string& url) : lcm_(url) {
+  if (!lcm_.good()) throw std::runtime_error("cannot open LCM on '" + (url.empty() ? std::string("(default)") : url) + "'");
+  lcm_.subscribe(channel::kJointCommand, &LcmTransport::on_command, this);
+}
+
+void LcmTransport::on_command(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  exemplar::joint_command_t m;
+  if (m.decode(rbuf->data, 0, rbuf->data_size) < 0) {
+    ++rx_errors_;
+    return;
+  }
+  inbox_.push_back(m);
+}
+
+bool LcmTransport::poll(int64_t timeout_us) {
+  const size_t before = inbox_.size();
+  struct pollfd fd = {lcm_.getFileno(), POLLIN, 0};
+  const int64_t t = timeout_us > 0 ? timeout_us : 0;
+  const struct timespec ts = {static_cast<time_t>(t / 1000000), static_cast<long>((t % 1000000) * 1000)};
+  if (::ppoll(&fd, 1, &ts, nullptr) > 0 && (fd.revents & POLLIN)) {
+    lcm_.handle();
+    while (true) {  // drain what else is queued, without blocking
+      struct pollfd again = {lcm_.getFileno(), POLLIN, 0};
+      if (::poll(&again, 1, 0) <= 0 || !(again.revents & POLLIN)) break;
+      lcm_.handle();
+    }
+  }
+  return inbox_.size() > before;
+}
+
+std::vector<exemplar::joint_command_t> LcmTransport::take_commands() {
+  std::vector<exemplar::joint_command_t> out;
+  out.swap(inbox_);
+  return out;
+}
+
+}  // namespace exemplar::sim

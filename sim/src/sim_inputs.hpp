@@ -1,0 +1,41 @@
+// Everything a run reads from files, loaded and checked in one place: the
+// robot (the planner's RobotModel gives the joint order, urdfdom the rest),
+// the scene, the target object, the scenario, and the initial posture (row 0
+// of a plan table's q channels, or the scene's home pose).
+#pragma once
+
+#include "robot_description.hpp"
+#include "scenario.hpp"
+
+#include "exemplar/demonstration.hpp"
+#include "exemplar/scene.hpp"
+
+#include <Eigen/Core>
+
+#include <string>
+
+namespace exemplar::sim {
+
+struct InputPaths {
+  std::string robot, scene, target;
+  std::string scenario;  // empty: all defaults
+  std::string plan;      // empty: start at the scene's home pose
+};
+
+struct SimInputs {
+  RobotDescription robot;
+  Scene scene;
+  Target target;
+  Scenario scenario;
+  Eigen::VectorXd q0;
+  std::string q0_source;  // "plan PATH q[0]" or "scene home pose"
+};
+
+// Throws std::runtime_error (or exemplar::InputError) naming the file and field.
+SimInputs load_inputs(const InputPaths& paths);
+
+// The q channels of a plan table's first row, in joint order. The plan must
+// be for this robot file (its identity is the URDF's CRC-32) and joint count.
+Eigen::VectorXd plan_initial_posture(const std::string& plan_path, const std::string& robot_path, size_t dof);
+
+}  // namespace exemplar::sim

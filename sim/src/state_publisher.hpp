@@ -1,0 +1,41 @@
+// What the simulator sends for one physics state: the vision captures that
+// have become due (box_state_t), ground truth (sim_truth_t, every Nth state,
+// also into the --log-truth file), and last the encoders (joint_state_t), the
+// message the firmware answers. Times are simulated time plus a base (0 in
+// lockstep, the wall clock at the first step in real time).
+#pragma once
+
+#include "encoders.hpp"
+#include "lcm_transport.hpp"
+#include "sim_world.hpp"
+#include "truth_log.hpp"
+#include "vision.hpp"
+
+#include <memory>
+
+namespace exemplar::sim {
+
+class StatePublisher {
+ public:
+  StatePublisher(const SimWorld& world, LcmTransport& transport, int truth_every, std::unique_ptr<TruthLog> log);
+
+  // Publishes the world's current state (step world.steps()).
+  void publish(int64_t utime_base, int32_t drive_flags);
+  // The last state's sim_truth_t and joint_state_t again (not into the log),
+  // for the wait for the first command; utime_override >= 0 restamps the joint state.
+  void republish(int64_t utime_override = -1);
+  const exemplar::joint_state_t& last_joint_state() const { return last_joint_state_; }
+
+ private:
+  const SimWorld& world_;
+  LcmTransport& transport_;
+  int truth_every_;
+  std::unique_ptr<TruthLog> log_;
+  Encoders encoders_;
+  Vision vision_;
+  exemplar::joint_state_t last_joint_state_{};
+  exemplar::sim_truth_t last_truth_{};
+  bool have_truth_ = false;
+};
+
+}  // namespace exemplar::sim
