@@ -31,6 +31,7 @@ bench: build
 	@$(BUILD)/bin/exemplar-bench-plan
 	@$(BUILD)/bin/exemplar-bench-fw
 	@$(BUILD)/bin/exemplar-bench-sim
+	@$(PY) -m exemplar.can_bench
 
 clean:
 	rm -rf $(BUILD) out

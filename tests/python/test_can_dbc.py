@@ -1,0 +1,187 @@
+"""Everything that must agree with can/exemplar.dbc: the generated C (through
+build/bin/exemplar-can-roundtrip) against cantools' Python encoding, the id rule
+and node layout, the robot model, the quantisation claims, the generated doc."""
+import math
+import pathlib
+import random
+import re
+import subprocess
+import xml.etree.ElementTree as ET
+
+import pytest
+
+from exemplar import can_doc
+from exemplar.can_layout import DRIVE_KINDS, Layout, attr
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+ROUNDTRIP = ROOT / "build" / "bin" / "exemplar-can-roundtrip"
+URDF = ROOT / "data" / "robot" / "humanoid.urdf"
+FD_SIZES = {0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64}
+ENCODER_17BIT = 2 * math.pi / 2**17  # rad per count of a 17-bit absolute joint encoder
+
+
+@pytest.fixture(scope="module")
+def lay():
+    return Layout.load()
+
+
+@pytest.fixture(scope="module")
+def urdf_joints():
+    tree = ET.parse(URDF)
+    out = []
+    for j in tree.getroot().iter("joint"):
+        if j.get("type") in ("revolute", "continuous", "prismatic"):
+            lim = j.find("limit")
+            out.append((j.get("name"), {k: float(lim.get(k)) for k in ("lower", "upper", "velocity", "effort")}))
+    return out
+
+
+def raw_range(sig):
+    return (-(1 << (sig.length - 1)), (1 << (sig.length - 1)) - 1) if sig.is_signed else (0, (1 << sig.length) - 1)
+
+
+def random_raws(msg, rng, n):
+    """n raw-value dicts: the extremes first, then uniform random ones."""
+    lo = {s.name: raw_range(s)[0] for s in msg.signals}
+    hi = {s.name: raw_range(s)[1] for s in msg.signals}
+    out = [lo, hi, {s.name: 0 for s in msg.signals}]
+    for _ in range(n):
+        out.append({s.name: rng.randint(*raw_range(s)) for s in msg.signals})
+    return out
+
+
+@pytest.fixture(scope="module")
+def roundtrip():
+    if not ROUNDTRIP.is_file():
+        pytest.fail(f"{ROUNDTRIP} is missing: build with `make` first", pytrace=False)
+
+    def run(lines):
+        r = subprocess.run([str(ROUNDTRIP)], input="\n".join(lines) + "\n", capture_output=True, text=True,
+                           timeout=60, check=True)
+        return r.stdout.splitlines()
+    return run
+
+
+def test_generated_c_packs_like_cantools(lay, roundtrip):
+    rng = random.Random(2024)
+    cases, lines = [], []
+    for msg in lay.db.messages:
+        for raws in random_raws(msg, rng, 40):
+            cases.append((msg, raws))
+            lines.append(msg.name + " " + " ".join(str(raws[s.name]) for s in msg.signals))
+    out = roundtrip(lines)
+    assert len(out) == len(cases)
+    for (msg, raws), line in zip(cases, out):
+        assert not line.startswith("ERROR"), line
+        hexpart, unpacked, decoded = (p.split() for p in line.split("|"))
+        want = msg.encode(raws, scaling=False, strict=False, padding=False)
+        assert hexpart[0] == want.hex(), f"{msg.name} {raws}: C {hexpart[0]} != cantools {want.hex()}"
+        assert [int(v) for v in unpacked] == [raws[s.name] for s in msg.signals], msg.name
+        phys = msg.decode(want, decode_choices=False, scaling=True)
+        for k, s in enumerate(msg.signals):
+            c_phys, c_in_range, c_reencoded = float(decoded[3 * k]), decoded[3 * k + 1], int(decoded[3 * k + 2])
+            assert c_phys == pytest.approx(phys[s.name], rel=1e-15, abs=1e-15), f"{msg.name}.{s.name}"
+            in_range = (s.minimum is None or phys[s.name] >= s.minimum - 1e-12) and \
+                       (s.maximum is None or phys[s.name] <= s.maximum + 1e-12)
+            assert c_in_range == ("1" if in_range else "0"), f"{msg.name}.{s.name} raw {raws[s.name]}"
+            assert c_reencoded == raws[s.name], f"{msg.name}.{s.name}: encode(decode(raw)) != raw in C"
+
+
+def test_servo_helpers_match_the_dbc(lay, roundtrip):
+    rng = random.Random(5)
+    lines, cases = [], []
+    for bi, bus in enumerate(lay.buses):
+        joints = lay.bus_joints(bus)
+        for _ in range(30):
+            seq, mode = rng.randint(0, 255), rng.randint(0, 1)
+            torques = [rng.randint(-32768, 32767) for _ in joints]
+            lines.append(f"SERVO {bi} {seq} {mode} " + " ".join(map(str, torques)))
+            cases.append((bus, joints, seq, mode, torques))
+    for (bus, joints, seq, mode, torques), line in zip(cases, roundtrip(lines)):
+        msg = lay.servo_message(bus)
+        raws = {"seq": seq, "mode": mode, **{f"{j.name}_torque": t for j, t in zip(joints, torques)}}
+        hexpart, back = line.split("|")
+        assert hexpart.strip() == msg.encode(raws, scaling=False).hex()
+        assert [int(v) for v in back.split()] == [seq, mode] + torques
+
+
+def test_c_layout_tables_match_the_dbc(lay, roundtrip):
+    out = roundtrip(["JOINTS"])
+    assert [ln.split() for ln in out] == [
+        [j.name, str(j.node_id), str(j.bus_index), str(j.slot), str(j.index)] for j in lay.joints]
+
+
+def test_joints_are_the_robot_models_in_order(lay, urdf_joints):
+    assert [j.name for j in lay.joints] == [name for name, _ in urdf_joints]
+    assert [j.index for j in lay.joints] == list(range(len(urdf_joints)))
+
+
+def test_ids_follow_node_shift_cmd(lay):
+    db = lay.db
+    assert len({m.frame_id for m in db.messages}) == len(db.messages)
+    for m in db.messages:
+        node = attr(m, "Node")
+        assert node in lay.node_ids, f"{m.name}: Node attribute {node!r} is no node"
+        assert m.frame_id >> 5 == lay.node_ids[node], f"{m.name}: id 0x{m.frame_id:03X} not in node {node}'s range"
+        assert not m.is_extended_frame and m.frame_id <= 0x7FF
+        assert m.is_fd and str(attr(m, "CANFD_BRS")) == "1", f"{m.name}: every frame is CAN FD with BRS"
+        assert m.length in FD_SIZES, f"{m.name}: {m.length} bytes is no CAN FD length"
+        assert float(attr(m, "BudgetHz")) > 0
+        assert node in m.senders or node in m.receivers, f"{m.name}: node {node} neither sends nor receives it"
+    ids = sorted(lay.node_ids.values())
+    assert len(ids) == len(set(ids)) and all(0 <= i <= 63 for i in ids)
+    for j in lay.joints:
+        assert j.node_id == j.index + 1  # EXEMPLAR_CAN_JOINT_NODE(j)
+        for kind, cmd in DRIVE_KINDS.items():
+            m = lay.message(f"{j.node}_{kind}")
+            assert m.frame_id == j.node_id << 5 | cmd
+            assert attr(m, "Bus") == j.bus
+    for bi, bus in enumerate(lay.buses):
+        m = lay.servo_message(bus)
+        assert m.frame_id == lay.node_ids["FW_SERVO"] << 5 | (1 + bi)
+        assert attr(m, "Bus") == bus
+        assert [s.name for s in m.signals] == ["seq", "mode"] + [f"{j.name}_torque" for j in lay.bus_joints(bus)]
+
+
+def test_every_node_has_a_heartbeat(lay):
+    beats = {m.senders[0] for m in lay.db.messages if m.name.endswith("HEARTBEAT")}
+    robot_nodes = {n.name for n in lay.db.nodes} - {"HOST", "FW_SERVO"}  # FW_SERVO is the firmware: FW beats
+    assert robot_nodes <= beats
+    assert attr(lay.message("FW_HEARTBEAT"), "Bus") == "*"
+
+
+def signature(msg):
+    return [(s.name, s.start, s.length, s.is_signed, s.scale, s.offset, s.minimum, s.maximum, s.unit,
+             dict(s.choices or {})) for s in msg.signals] + [msg.length, attr(msg, "BudgetHz"),
+                                                             attr(msg, "GenMsgCycleTime")]
+
+
+def test_all_drives_share_one_layout(lay):
+    """exemplar_can_layout.h aliases the first joint's functions for every joint."""
+    for kind in DRIVE_KINDS:
+        ref = signature(lay.message(f"{lay.joints[0].node}_{kind}"))
+        for j in lay.joints[1:]:
+            assert signature(lay.message(f"{j.node}_{kind}")) == ref, f"{j.node}_{kind} differs"
+    torque = {(s.scale, s.offset, s.length, s.is_signed) for m in lay.db.messages for s in m.signals
+              if s.name.endswith("torque")}
+    assert len(torque) == 1, "SERVO and FEEDBACK torques share one scale (exemplar_can_servo_pack takes raw)"
+
+
+def test_quantisation_and_ranges_fit_the_robot(lay, urdf_joints):
+    fb = {s.name: s for s in lay.message(f"{lay.joints[0].node}_FEEDBACK").signals}
+    assert fb["position"].scale <= ENCODER_17BIT / 20  # 2 urad vs 47.9 urad
+    for name, lim in urdf_joints:
+        assert fb["position"].minimum < lim["lower"] and lim["upper"] < fb["position"].maximum, name
+        assert fb["velocity"].maximum >= 2 * lim["velocity"], name
+        assert fb["torque"].maximum >= lim["effort"] and -fb["torque"].minimum >= lim["effort"], name
+        assert fb["torque"].scale <= lim["effort"] / 2000, name  # <= 0.05% of the drive's range
+    box = {s.name: s for s in lay.message("BOX_STATE").signals}
+    assert box["theta"].scale <= 1e-5 and box["quat_w"].maximum >= 1.0
+
+
+def test_doc_is_generated_from_the_dbc(lay):
+    text = can_doc.generate(lay)
+    doc = can_doc.DOC.read_text()
+    assert doc == text, "docs/can-protocol.md is stale: run `.venv/bin/python -m exemplar.can_doc`"
+    for m in lay.db.messages:
+        assert re.search(rf"`{m.name}`", doc), m.name
