@@ -38,6 +38,9 @@ SimOptions parse_sim_options(int argc, char** argv) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--stepper", stepper, "ODE stepper: full (dWorldStep) or quick (dWorldQuickStep)")
       ->check(CLI::IsMember({"full", "quick"}))->capture_default_str();
+  app.add_flag("--brakes", o.loop.brakes,
+               "start with every joint's holding brake on (the drives are off); the first TORQUE or SAFE command "
+               "releases them, so a robot that waits in LIMP before it is armed does not sag");
   int64_t timeout_ms = o.loop.command_timeout_us / 1000;
   app.add_option("--command-timeout-ms", timeout_ms, "no joint command this long: limp, with a message")
       ->check(CLI::PositiveNumber)->capture_default_str();

@@ -150,6 +150,13 @@ Eigen::VectorXd OdeRobot::apply_torques(const Eigen::VectorXd& tau) {
   return applied;
 }
 
+void OdeRobot::set_brakes(bool on) {
+  for (size_t j = 0; j < joints_.size(); ++j) {
+    dJointSetHingeParam(joints_[j], dParamVel, 0.0);
+    dJointSetHingeParam(joints_[j], dParamFMax, on ? desc_.joints[j].effort : 0.0);
+  }
+}
+
 Eigen::Vector3d OdeRobot::hand_center(int hand) const {
   const dReal* p = dGeomGetPosition(hand_geom(hand));
   return Eigen::Vector3d(p[0], p[1], p[2]);

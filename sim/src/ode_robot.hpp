@@ -43,6 +43,11 @@ class OdeRobot {
   // clamped actuator torques.
   Eigen::VectorXd apply_torques(const Eigen::VectorXd& tau);
 
+  // Holding brakes, like a real robot's drives have: while on, each hinge's
+  // motor holds zero velocity with up to the joint's effort limit (ODE's
+  // velocity motor, so the hold is exact and stable); off releases them.
+  void set_brakes(bool on);
+
   dBodyID body(int link) const { return bodies_[static_cast<size_t>(link)]; }  // nullptr: the root
   dJointID joint(int j) const { return joints_[static_cast<size_t>(j)]; }
   const std::vector<RobotGeom>& geoms() const { return geoms_; }

@@ -81,6 +81,11 @@ Eigen::VectorXd SimLoop::torques(const exemplar::joint_command_t& c, bool* limp)
 }
 
 void SimLoop::step(const Eigen::VectorXd& tau, bool limp) {
+  if (brakes_on_ && !limp) {  // the drives are enabled: the brakes let go, once
+    world_.robot().set_brakes(false);
+    brakes_on_ = false;
+    log_ << "exemplar-sim: first torque command at step " << stats_.steps << ": brakes released" << std::endl;
+  }
   world_.step(tau);
   ++stats_.steps;
   if (!limp) ++stats_.commanded_steps;
@@ -91,6 +96,8 @@ bool SimLoop::finished() const { return options_.duration > 0 && world_.time() >
 
 LoopStats SimLoop::run(const std::atomic<bool>& stop) {
   const int64_t start = now_us();
+  brakes_on_ = options_.brakes;
+  world_.robot().set_brakes(brakes_on_);
   utime_base_ = options_.lockstep ? 0 : wall_us();
   publisher_.publish(utime_base_, all_limp_);
   std::ostringstream m;

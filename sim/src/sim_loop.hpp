@@ -35,6 +35,7 @@ struct LoopOptions {
   int64_t republish_us = 50000;         // joint state 0 again while waiting for the first command
   int64_t command_timeout_us = 100000;  // no command this long: limp
   int64_t status_period_us = 1000000;
+  bool brakes = false;                  // hold every joint until the first TORQUE/SAFE command, then release
 };
 
 struct LoopStats {
@@ -76,6 +77,7 @@ class SimLoop {
   int64_t last_status_us_ = 0;
   int64_t waiting_since_us_ = 0, last_reminder_us_ = 0;
   int32_t all_limp_ = 0;
+  bool brakes_on_ = false;
   LoopStats stats_;
 };
 

@@ -123,3 +123,25 @@ TEST(JointControl, WristYawAtDamping08LimitCyclesAsTheSampledLimitPredicts) {
 
 }  // namespace
 }  // namespace exemplar::sim
+
+namespace exemplar::sim {
+namespace {
+
+TEST(JointControl, BrakesHoldTheRobotUntilReleasedThenItFalls) {
+  // Drives with holding brakes: with no torque at all the raised arm stays put
+  // while the brakes are on, and falls once they are released.
+  SimInputs in = test::shipped_inputs();
+  in.q0(kRightArm + 0) = 1.4;
+  in.q0(kRightArm + 3) = 0.2;
+  SimWorld w(in.robot, in.q0, in.scene, in.target, in.scenario);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(in.robot.dof()));
+  w.robot().set_brakes(true);
+  for (int k = 0; k < 500; ++k) w.step(zero);
+  EXPECT_LT((w.robot().q() - in.q0).cwiseAbs().maxCoeff(), 1e-3) << "rad after 0.5 s on the brakes";
+  w.robot().set_brakes(false);
+  for (int k = 0; k < 300; ++k) w.step(zero);
+  EXPECT_LT(w.robot().q()(kRightArm), 1.4 - 0.2) << "released, the arm swings down";
+}
+
+}  // namespace
+}  // namespace exemplar::sim

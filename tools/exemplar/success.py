@@ -39,6 +39,9 @@ class Check:
     limit: float
     detail: str = ""
 
+    def __post_init__(self):  # plain Python types, so the verdict serialises as JSON
+        self.ok, self.value, self.limit = bool(self.ok), float(self.value), float(self.limit)
+
     def line(self) -> str:
         mark = "ok  " if self.ok else "FAIL"
         return f"{mark} {self.name:<22} {self.value:10.4g} (limit {self.limit:.4g}) {self.detail}"

@@ -1,0 +1,212 @@
+"""exemplar run: one demonstration, one target, one scenario, the whole loop.
+
+    python -m exemplar.run DEMO.json TARGET.json [--scenario S.json] [--out DIR] [--realtime]
+
+1. plan: `exemplar-plan plan` (exit 2 and its reason if no plan exists: the
+   firmware is never started);
+2. inside a private network namespace (LCM multicast on loopback only):
+   lcm-logger records every channel; exemplar-fw (lockstep, or its own 1 kHz
+   timer with --realtime) gets the plan over LCM chunks and LOAD; exemplar-sim
+   starts at the plan's first posture; ARM, wait for the approach, START,
+   wait for DONE, let the box settle;
+3. judge the run from the simulator's truth (exemplar.success) and draw
+   planned against measured and the Fig 10 filmstrip.
+
+Exit status: 0 only when the task succeeded; 1 when it ran and failed; 2 when
+no plan exists or the input is bad; 3 when a part did not answer in time.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import pathlib
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+BIN = ROOT / "build" / "bin"
+VENV_BIN = pathlib.Path(sys.executable).parent
+
+
+def log(msg: str) -> None:
+    print(f"[{time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
+
+
+class RunError(RuntimeError):
+    def __init__(self, code: int, msg: str):
+        super().__init__(msg)
+        self.code = code
+
+
+def make_plan(demo, target, out: pathlib.Path, extra=()) -> dict:
+    plan = out / "plan.bin"
+    r = subprocess.run([str(BIN / "exemplar-plan"), "plan", str(demo), str(target), "-o", str(plan),
+                        "--report", str(out / "plan"), *extra], capture_output=True, text=True)
+    if r.returncode != 0:
+        lines = [l for l in r.stderr.splitlines() if l.startswith("exemplar-plan:")] or r.stderr.splitlines()[-1:]
+        raise RunError(2 if r.returncode == 2 else 3, lines[-1] if lines else f"exemplar-plan exit {r.returncode}")
+    return json.loads((out / "plan" / "summary.json").read_text())
+
+
+def read_log(path: pathlib.Path):
+    import lcm
+    from exemplar_lcm.exemplar import fw_status_t, sim_truth_t
+
+    truth, status = [], []
+    for ev in lcm.EventLog(str(path), "r"):
+        if ev.channel == "EXEMPLAR_SIM_TRUTH":
+            truth.append(sim_truth_t.decode(ev.data))
+        elif ev.channel == "EXEMPLAR_FW_STATUS":
+            status.append(fw_status_t.decode(ev.data))
+    truth.sort(key=lambda m: m.utime)
+    return truth, status
+
+
+def run(args) -> int:
+    from exemplar import success
+    from exemplar.fw_upload import FirmwareLink, FirmwareProcess, STATES
+    from exemplar.netns import LCM_URL, NetNamespace
+    from exemplar.plan_table import read_plan
+
+    wall0 = time.monotonic()
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    log(f"planning {args.demo} -> {args.target}")
+    summary = make_plan(args.demo, args.target, out, args.plan_arg or ())
+    plan_bytes = (out / "plan.bin").read_bytes()
+    plan = read_plan(plan_bytes)
+    duration = plan.sample_count * plan.period_us * 1e-6 - plan.period_us * 1e-6
+    for c in summary["contacts"]:
+        log(f"  contact {c['name']}: {c['hand']} hand, edge {c['edge']} u={c['u']:.3f}, "
+            f"peak planned force {c['peak_force']:.1f} N")
+
+    ns = NetNamespace()
+    procs = []
+    try:
+        logger = ns.popen([str(VENV_BIN / "lcm-logger"), "--lcm-url", LCM_URL, "-f", str(out / "run.lcm")],
+                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        procs.append(logger)
+        fw_args = ["--transport", "lcm", "--lcm-url", LCM_URL, "--quiet"] + ([] if args.realtime else ["--lockstep"])
+        fw = FirmwareProcess(BIN / "exemplar-fw", fw_args, ns=ns, log_dir=out)
+        lc = ns.lcm()
+        link = FirmwareLink(lc)
+        link.wait_alive(timeout=5)
+        log(f"uploading the plan ({len(plan_bytes)} bytes) over LCM")
+        link.upload(plan_bytes)
+        link.command("load")
+        sim_args = [str(BIN / "exemplar-sim"), "--lcm-url", LCM_URL, "--plan", str(out / "plan.bin"),
+                    "--target", str(args.target), "--brakes"] + ([] if args.realtime else ["--lockstep"])
+        if args.scenario:
+            sim_args += ["--scenario", str(args.scenario)]
+        with open(out / "sim.log", "w") as simlog:
+            sim = ns.popen(sim_args, stdout=simlog, stderr=subprocess.STDOUT)
+        procs.append(sim)
+        link.wait_status(lambda s: s.joint_state_step >= 0, timeout=5, what="the first joint state reaching the firmware")
+        link.command("arm")
+        log("armed: approaching the plan's first posture")
+        deadline = time.monotonic() + args.timeout
+        while True:
+            try:
+                link.command("start", timeout=1.0)
+                break
+            except Exception as e:  # the approach is still going: try again
+                if time.monotonic() > deadline:
+                    raise RunError(3, f"START was not accepted within {args.timeout} s: {e}")
+                link.pump(0.05)
+        log(f"running the {duration:.2f} s plan")
+        t_start_status = link.status.utime
+        link.wait_status(lambda s: s.state in (4, 5), timeout=args.timeout + duration * 20,
+                         what="the firmware reaching DONE (or FAULT)")
+        if link.status.state == 5:
+            log(f"firmware FAULT: bits 0x{link.status.fault_bits:x}")
+        # Let the box settle: watch simulated time through the status utime.
+        t_done = link.status.utime
+        link.wait_status(lambda s: s.utime - t_done >= (args.settle + 0.2) * 1e6, timeout=args.timeout + 60,
+                         what=f"{args.settle + 0.2} s of simulated time after the plan ended")
+        final_state = STATES.get(link.status.state, "?")
+    finally:
+        for p in reversed(procs):
+            if p.poll() is None:
+                p.terminate()
+        for p in procs:
+            try:
+                p.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                p.kill()
+        try:
+            fw.stop()
+        except NameError:
+            pass
+        ns.close()
+
+    truth_msgs, statuses = read_log(out / "run.lcm")
+    truth = success.truth_arrays(truth_msgs)
+    running = [s for s in statuses if s.state == 3]
+    t_start = (min(s.utime - s.plan_time * 1e6 for s in running) * 1e-6) if running else t_start_status * 1e-6
+    tumble = float(json.loads((out / "plan" / "regions.json").read_text())["target"]["tumble_angle"])
+    demo = json.loads(pathlib.Path(args.demo).read_text())
+    hands = [0 if c["hand"] == "right" else 1 for c in demo["contacts"]]
+    active = [tuple(c["active"]) for c in demo["contacts"]]
+    t0_demo = demo["trajectory"]["t"][0]
+    active = [(a - t0_demo, b - t0_demo) for a, b in active]
+    force_plan = np.stack([np.linalg.norm(plan["hand_force"][:, 3 * h:3 * h + 3], axis=1) for h in range(2)], 1)
+    verdict = success.evaluate(
+        truth, t_start=t_start, t_end=t_start + duration, tumble_angle=tumble, active=active, hands=hands,
+        planned_force_peak=float(force_plan.sum(axis=1).max()), beta=args.beta,
+        effort=np.array(plan.effort[:plan.joint_count]), fault_bits=np.array([s.fault_bits for s in statuses]))
+
+    np.savez(out / "run.npz", t_plan=plan.t, theta_plan=plan["box_theta"], force_plan=force_plan,
+             t=truth["t"], theta=truth["theta"], force=np.linalg.norm(truth["hand_force"], axis=2),
+             t_start=t_start, tumble_angle=tumble, title=np.array(f"{pathlib.Path(args.target).stem}: planned vs measured"))
+    subprocess.run([sys.executable, "-m", "exemplar.plot_run", str(out / "run.npz"), str(out / "planned-vs-measured.png")])
+    try:
+        subprocess.run([sys.executable, "-m", "exemplar.filmstrip", str(out / "run.lcm"), str(out / "filmstrip.png")],
+                       timeout=120)
+    except (subprocess.TimeoutExpired, FileNotFoundError):
+        pass
+
+    wall = time.monotonic() - wall0
+    measured_peak = float(np.linalg.norm(truth["hand_force"], axis=2).max())
+    result = {"success": verdict.ok, "final_state": final_state, "wall_time_s": wall,
+              "plan": {"contacts": summary["contacts"], "psi": summary["psi"], "phi": summary["phi"],
+                       "peak_planned_force": float(force_plan.max())},
+              "measured": {"peak_hand_force": measured_peak, "final_theta_deg": math.degrees(truth["theta"][-1])},
+              **verdict.as_dict()}
+    (out / "result.json").write_text(json.dumps(result, indent=2))
+    print(f"plan: feasible; contacts " + ", ".join(f"{c['name']} edge {c['edge']} u={c['u']:.3f}" for c in summary["contacts"]))
+    print(f"peak hand force: planned {force_plan.max():.1f} N, measured {measured_peak:.1f} N")
+    print(verdict.report())
+    print(f"firmware final state {final_state}; wall time {wall:.1f} s; outputs in {out}")
+    print("SUCCESS" if verdict.ok else "FAILED")
+    return 0 if verdict.ok else 1
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m exemplar.run", description=__doc__.split("\n\n")[0])
+    ap.add_argument("demo", help="demonstration JSON (docs/demonstration-format.md)")
+    ap.add_argument("target", help="target object JSON")
+    ap.add_argument("--scenario", help="simulator scenario JSON (sim/README.md)")
+    ap.add_argument("--out", default=str(ROOT / "out" / "run"), help="output folder")
+    ap.add_argument("--realtime", action="store_true", help="firmware on its 1 kHz timer, simulator in real time")
+    ap.add_argument("--settle", type=float, default=1.0, help="s to wait after the plan before judging (>= 1)")
+    ap.add_argument("--beta", type=float, default=0.5, help="the plan's quality parameter (force bound 1/beta)")
+    ap.add_argument("--timeout", type=float, default=30.0, help="s to wait for each part before giving up")
+    ap.add_argument("--plan-arg", action="append", help="extra argument passed to exemplar-plan plan")
+    args = ap.parse_args(argv)
+    try:
+        return run(args)
+    except RunError as e:
+        print(f"exemplar run: {e}", file=sys.stderr)
+        return e.code
+    except TimeoutError as e:
+        print(f"exemplar run: timed out: {e}", file=sys.stderr)
+        return 3
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
