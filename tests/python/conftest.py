@@ -1,4 +1,6 @@
-"""Shared fixtures for the Python tests of exemplar-plan: repo root, CLI path, runner."""
+"""Shared fixtures of the Python tests: repo root, the CLIs, a plan of the shipped
+demonstration, and a private network namespace for processes talking LCM."""
+import os
 import pathlib
 import subprocess
 import sys
@@ -8,6 +10,7 @@ import pytest
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
 CLI = ROOT / "build" / "bin" / "exemplar-plan"
+FW = pathlib.Path(os.environ.get("EXEMPLAR_FW", ROOT / "build" / "bin" / "exemplar-fw"))
 sys.path.insert(0, str(HERE))  # so tests can `import spec_reference`
 
 
@@ -51,3 +54,27 @@ def shipped_problem():
         "beta": 0.5,
         "ground": True,
     }
+
+
+@pytest.fixture(scope="session")
+def shipped_plan_file(run_plan, tmp_path_factory):
+    """plan.bin of the shipped demonstration onto the 0.30 x 0.52 m box."""
+    out = tmp_path_factory.mktemp("shipped-plan") / "plan.bin"
+    r = run_plan("plan", ROOT / "data" / "demonstration.json", ROOT / "data" / "targets" / "box-30x52.json", "-o", out)
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+@pytest.fixture
+def ns():
+    """A fresh private network namespace (loopback + multicast route) for LCM between processes."""
+    from exemplar.netns import NetNamespace
+
+    ok, why = NetNamespace.available()
+    if not ok:
+        pytest.fail(f"no private network namespace here ({why}): these tests need two processes on LCM "
+                    "(run as root, or where unshare -n is allowed)", pytrace=False)
+    if not FW.is_file():
+        pytest.fail(f"{FW} is missing: build it with `make` in {ROOT} first", pytrace=False)
+    with NetNamespace() as n:
+        yield n

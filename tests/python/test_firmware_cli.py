@@ -1,7 +1,6 @@
 """exemplar-fw's command line: --help, the transports, usage errors, and --plan at start
 (a valid plan is loaded, a corrupt or truncated one refused with its reason). These need
 no other process, so they run over LCM's in-process memq:// provider."""
-import os
 import pathlib
 import signal
 import subprocess
@@ -10,7 +9,7 @@ import time
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-FW = pathlib.Path(os.environ.get("EXEMPLAR_FW", ROOT / "build" / "bin" / "exemplar-fw"))
+from conftest import FW  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -21,11 +20,8 @@ def fw():
 
 
 @pytest.fixture(scope="module")
-def plan(run_plan, tmp_path_factory):
-    out = tmp_path_factory.mktemp("fwcli") / "plan.bin"
-    r = run_plan("plan", ROOT / "data" / "demonstration.json", ROOT / "data" / "targets" / "box-30x52.json", "-o", out)
-    assert r.returncode == 0, r.stderr
-    return out
+def plan(shipped_plan_file):
+    return shipped_plan_file
 
 
 def run(fw, *args, timeout=10):

@@ -6,7 +6,6 @@ then the faults as a process sees them: joint states stop (safe mode within 3 cy
 commands keep coming), box states stop (fault after 100 ms), a NaN, a torque beyond a
 limit, a joint outside its limits."""
 import math
-import os
 import pathlib
 import select
 import time
@@ -16,22 +15,19 @@ import pytest
 
 from exemplar.fw_upload import (CH_BOX_STATE, CH_JOINT_COMMAND, CH_JOINT_STATE, CH_TELEMETRY, FAULT_BITS,
                                 FirmwareLink, FirmwareProcess, FirmwareTimeout)
-from exemplar.netns import LCM_URL, NetNamespace
+from exemplar.netns import LCM_URL
 from exemplar.plan_table import read_plan
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-FW = pathlib.Path(os.environ.get("EXEMPLAR_FW", ROOT / "build" / "bin" / "exemplar-fw"))
+from conftest import FW  # noqa: E402
 MS = 1_000_000  # ns
 LIMP, TORQUE, SAFE = 0, 1, 2
 f32 = np.float32
 
 
 @pytest.fixture(scope="module")
-def plan_file(run_plan, tmp_path_factory):
-    out = tmp_path_factory.mktemp("fwls") / "plan.bin"
-    r = run_plan("plan", ROOT / "data" / "demonstration.json", ROOT / "data" / "targets" / "box-30x52.json", "-o", out)
-    assert r.returncode == 0, r.stderr
-    return out
+def plan_file(shipped_plan_file):
+    return shipped_plan_file
 
 
 @pytest.fixture(scope="module")
@@ -39,15 +35,6 @@ def plan(plan_file):
     return read_plan(plan_file)
 
 
-@pytest.fixture
-def ns():
-    ok, why = NetNamespace.available()
-    if not ok:
-        pytest.skip(f"no private network namespace here ({why}); these tests need two processes on LCM")
-    if not FW.is_file():
-        pytest.fail(f"{FW} is missing: build it with `make` in {ROOT} first", pytrace=False)
-    with NetNamespace() as n:
-        yield n
 
 
 class Reference:

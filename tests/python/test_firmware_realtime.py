@@ -2,7 +2,6 @@
 namespace: status at 10 Hz and telemetry at 100 Hz, the loop's timing in the status; and
 with the robot's joint states fed and then stopped while ARMED, the fault within 3
 cycles, seen in the commands themselves (each quotes the joint state step it used)."""
-import os
 import pathlib
 import select
 import time
@@ -10,31 +9,19 @@ import time
 import pytest
 
 from exemplar.fw_upload import CH_JOINT_COMMAND, CH_JOINT_STATE, CH_TELEMETRY, FAULT_BITS, FirmwareLink, FirmwareProcess
-from exemplar.netns import LCM_URL, NetNamespace
+from exemplar.netns import LCM_URL
 from exemplar.plan_table import read_plan
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-FW = pathlib.Path(os.environ.get("EXEMPLAR_FW", ROOT / "build" / "bin" / "exemplar-fw"))
+from conftest import FW  # noqa: E402
 TORQUE, SAFE = 1, 2
 
 
 @pytest.fixture(scope="module")
-def plan_file(run_plan, tmp_path_factory):
-    out = tmp_path_factory.mktemp("fwrt") / "plan.bin"
-    r = run_plan("plan", ROOT / "data" / "demonstration.json", ROOT / "data" / "targets" / "box-30x52.json", "-o", out)
-    assert r.returncode == 0, r.stderr
-    return out
+def plan_file(shipped_plan_file):
+    return shipped_plan_file
 
 
-@pytest.fixture
-def ns():
-    ok, why = NetNamespace.available()
-    if not ok:
-        pytest.skip(f"no private network namespace here ({why}); these tests need two processes on LCM")
-    if not FW.is_file():
-        pytest.fail(f"{FW} is missing: build it with `make` in {ROOT} first", pytrace=False)
-    with NetNamespace() as n:
-        yield n
 
 
 def pump(lc, seconds):

@@ -3,37 +3,24 @@ plan (acknowledged chunk by chunk, then LOADED with its CRC), one with a flipped
 (refused: crc_mismatch, never loadable), one interrupted halfway and resumed by a new
 uploader from where the firmware says it stopped, one with a lost chunk (RESEND), and a
 partial upload that CMD_LOAD refuses."""
-import os
 import pathlib
 
 import pytest
 
 from exemplar.fw_upload import (ACK_COMPLETE, ACK_OK, ACK_REFUSED, CommandRefused, FirmwareLink, FirmwareProcess,
                                 PlanRefused, default_upload_id)
-from exemplar.netns import LCM_URL, NetNamespace
+from exemplar.netns import LCM_URL
 from exemplar.plan_table import Reason, read_plan
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-FW = pathlib.Path(os.environ.get("EXEMPLAR_FW", ROOT / "build" / "bin" / "exemplar-fw"))
+from conftest import FW  # noqa: E402
 
 
 @pytest.fixture(scope="module")
-def plan_bytes(run_plan, tmp_path_factory):
-    out = tmp_path_factory.mktemp("fwup") / "plan.bin"
-    r = run_plan("plan", ROOT / "data" / "demonstration.json", ROOT / "data" / "targets" / "box-30x52.json", "-o", out)
-    assert r.returncode == 0, r.stderr
-    return out.read_bytes()
+def plan_bytes(shipped_plan_file):
+    return shipped_plan_file.read_bytes()
 
 
-@pytest.fixture
-def ns():
-    ok, why = NetNamespace.available()
-    if not ok:
-        pytest.skip(f"no private network namespace here ({why}); these tests need two processes on LCM")
-    if not FW.is_file():
-        pytest.fail(f"{FW} is missing: build it with `make` in {ROOT} first", pytrace=False)
-    with NetNamespace() as n:
-        yield n
 
 
 def start(ns, *args):
