@@ -32,6 +32,18 @@ while (($#)); do
   esac
 done
 (($#)) || cannot "no command given (usage: run.sh [--buses N] -- CMD ARGS...)"
+
+# In the VM /tmp, /run and /dev/shm are fresh tmpfs: a checkout (CI clones
+# into such places) or a working directory there would vanish, so they are
+# shared through like --rw.
+for d in "$root" "$PWD"; do
+  case $d in
+    /tmp|/tmp/*|/run|/run/*|/dev/shm|/dev/shm/*)
+      dup=0
+      for r in "${rw[@]}"; do [[ $r == "$d" ]] && dup=1; done
+      ((dup)) || rw+=("$d") ;;
+  esac
+done
 [[ $buses =~ ^[0-9]+$ ]] && ((buses >= 1 && buses <= 16)) || cannot "--buses must be 1..16, got $buses"
 
 # The commands that bring the buses up, then CMD (used by both ways).
