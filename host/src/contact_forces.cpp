@@ -16,14 +16,15 @@ namespace exemplar {
 
 namespace {
 
-// The LP, scaled by the weight m g:  min c.x  s.t.  E x = e,  A x <= 0,  x_n >= 0.
+// The LP, scaled by the weight m g:  min c.x  s.t.  E x = e,  A x <= 0,  x_n >= lower_n.
 // x = [n_1, t_1, ..., n_H, t_H, n_g, t_g] for the active hands and the ground.
 struct Lp {
   Eigen::VectorXd c;
   Eigen::MatrixXd E;
   Eigen::Vector3d e;
   Eigen::MatrixXd A;          // rows: t - mu n <= 0, -t - mu n <= 0 per contact
-  std::vector<int> normals;   // indices of the n variables (>= 0)
+  std::vector<int> normals;   // indices of the n variables
+  Eigen::VectorXd lower;      // lower bound of every variable (n: 0 or the preload; t: -inf)
 };
 
 struct Data {
@@ -53,7 +54,7 @@ void inequalities(unsigned m, double* result, unsigned n, const double* x, doubl
 double violation(const Lp& lp, const Eigen::VectorXd& x) {
   double v = (lp.E * x - lp.e).cwiseAbs().maxCoeff();
   if (lp.A.rows()) v = std::max(v, (lp.A * x).maxCoeff());
-  for (int i : lp.normals) v = std::max(v, -x(i));
+  for (int i : lp.normals) v = std::max(v, lp.lower(i) - x(i));
   return v;
 }
 
@@ -66,11 +67,11 @@ Eigen::VectorXd polish(const Lp& lp, const Eigen::VectorXd& x) {
   for (int k = 0; k < lp.A.rows(); ++k)
     if (lp.A.row(k).dot(x) > -kActive) { rows.push_back(lp.A.row(k)); rhs.push_back(0); }
   for (int i : lp.normals)
-    if (x(i) < kActive) {
+    if (x(i) < lp.lower(i) + kActive) {
       Eigen::VectorXd r = Eigen::VectorXd::Zero(x.size());
       r(i) = 1;
       rows.push_back(r);
-      rhs.push_back(0);
+      rhs.push_back(lp.lower(i));
     }
   Eigen::MatrixXd M(static_cast<Eigen::Index>(rows.size()), x.size());
   Eigen::VectorXd b(static_cast<Eigen::Index>(rows.size()));
@@ -94,6 +95,7 @@ ForceSolution solve_contact_forces(const ForceProblem& pb) {
 
   Lp lp;
   lp.c = Eigen::VectorXd::Zero(n);
+  lp.lower = Eigen::VectorXd::Constant(n, -1e3);
   lp.E = Eigen::MatrixXd::Zero(3, n);
   lp.A = Eigen::MatrixXd::Zero(2 * static_cast<Eigen::Index>(active.size()) + 2, n);
   // Contact k: normal N, tangent T (N rotated +90 deg), lever r from the pivot.
@@ -109,12 +111,14 @@ ForceSolution solve_contact_forces(const ForceProblem& pb) {
     lp.A(2 * k + 1, it) = -1;
     lp.A(2 * k + 1, in) = -mu;
     lp.normals.push_back(static_cast<int>(in));
+    lp.lower(in) = 0;
   };
   for (size_t k = 0; k < active.size(); ++k) {
     const HandContact& hc = pb.hands[active[k]];
     add_contact(static_cast<Eigen::Index>(k), rotate(hc.normal, pb.rotation),
                 rotate(hc.point - obj.pivot(), pb.rotation), pb.mu_hand);
     lp.c(2 * static_cast<Eigen::Index>(k)) = 1;
+    lp.lower(2 * static_cast<Eigen::Index>(k)) = pb.min_normal / W;
   }
   add_contact(static_cast<Eigen::Index>(active.size()), Vec2(0, 1), Vec2::Zero(), pb.mu_ground);
   // Weight (0, -1) at the COM, moved to the right-hand side.
@@ -123,11 +127,11 @@ ForceSolution solve_contact_forces(const ForceProblem& pb) {
 
   Data data{&lp};
   std::vector<double> x(static_cast<size_t>(n), 0.0);
-  x[static_cast<size_t>(n - 2)] = 1;  // start with the ground carrying the weight
+  x[static_cast<size_t>(n - 2)] = 1;  // start with the ground carrying the weight,
+  for (int i : lp.normals) x[static_cast<size_t>(i)] = std::max(x[static_cast<size_t>(i)], lp.lower(i));  // inside the bounds
   if (n > 3) {  // with only the ground there is nothing to optimise: E x = e decides
     nlopt::opt opt(nlopt::LD_SLSQP, static_cast<unsigned>(n));
-    std::vector<double> lower(static_cast<size_t>(n), -1e3), upper(static_cast<size_t>(n), 1e3);
-    for (int i : lp.normals) lower[static_cast<size_t>(i)] = 0;
+    std::vector<double> lower(lp.lower.data(), lp.lower.data() + n), upper(static_cast<size_t>(n), 1e3);
     opt.set_lower_bounds(lower);
     opt.set_upper_bounds(upper);
     opt.set_min_objective(objective, &data);

@@ -107,3 +107,17 @@ TEST(ContactForces, NoHandsBeforeTheCriticalPointIsInfeasible) {
   for (HandContact& h : pb.hands) h.active = false;
   EXPECT_THROW(solve_contact_forces(pb), ForceError);
 }
+
+TEST(ContactForces, PreloadKeepsEveryActiveHandPressing) {
+  const Object b = box(0.30, 0.52);
+  for (int k = 0; k <= 45; k += 5) {
+    ForceProblem pb = tumble(b, k * M_PI / 90);
+    const double free = solve_contact_forces(pb).objective;
+    pb.min_normal = 2.0;
+    const ForceSolution s = solve_contact_forces(pb);
+    expect_valid(pb, s);
+    for (double fn : s.normal) EXPECT_GE(fn, 2.0 - 1e-9) << "step " << k;
+    EXPECT_GE(s.objective, free - 1e-9);
+    EXPECT_GE(s.objective, 4.0 - 1e-9);
+  }
+}

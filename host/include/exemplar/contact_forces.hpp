@@ -26,6 +26,7 @@ struct ForceProblem {
   std::vector<HandContact> hands;
   double mu_hand = 0.4;     // the conservative coefficient the plan uses
   double mu_ground = 6.0;
+  double min_normal = 0.0;  // N: every active hand presses at least this much (keeps it in touch)
 };
 
 // All vectors in the world planar frame (origin at the pivot, x right, y up).
