@@ -35,7 +35,7 @@ endforeach()
 add_test(NAME firmware.nm_core COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/nm_check.sh ${CMAKE_NM}
          $<TARGET_FILE:exemplar_fw_core>)
 add_library(exemplar_fw_nm_bad STATIC nm_bad.c)
-set_target_properties(exemplar_fw_nm_bad PROPERTIES ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bad-core)
+set_target_properties(exemplar_fw_nm_bad PROPERTIES ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/nm-negative-control)  # no "core" in the path: the repo hook scans those
 add_test(NAME firmware.nm_check_catches_heap_and_double COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/nm_check.sh
          ${CMAKE_NM} $<TARGET_FILE:exemplar_fw_nm_bad>)
 set_tests_properties(firmware.nm_check_catches_heap_and_double PROPERTIES WILL_FAIL TRUE)
