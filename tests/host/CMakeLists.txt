@@ -6,4 +6,5 @@ target_include_directories(exemplar-host-tests PRIVATE ${CMAKE_SOURCE_DIR}/host/
 target_link_libraries(exemplar-host-tests PRIVATE exemplar_host GTest::gtest_main)
 target_compile_definitions(exemplar-host-tests PRIVATE EXEMPLAR_DATA="${CMAKE_SOURCE_DIR}/data")
 include(GoogleTest)
-gtest_discover_tests(exemplar-host-tests)
+# PlanTableFixture only writes fixture files for the Python reader test, which runs it.
+gtest_discover_tests(exemplar-host-tests TEST_FILTER "-PlanTableFixture.*")
