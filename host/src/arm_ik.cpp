@@ -1,6 +1,8 @@
 // ArmIk: trajectory inverse kinematics, one NLopt SLSQP problem per sample k:
 //   min  sum_i wp_i (q_i - ref_i)^2 + w_s |q - q_prev|^2 + w_a |q - q_pred|^2 + soft limits
 //   s.t. hand_center(q, h) = target_h for each active hand,   lo + margin <= q <= hi - margin
+//        max_f (n_f . p - d_f) >= r + clearance for sample points p on the arm capsules, if the
+//        sample has an obstacle (gradient through the face active at the iterate)
 // q_prev is the last sample and q_pred the last two extrapolated, both shifted
 // by the reference's own motion. Analytic gradients (the hand Jacobians),
 // warm-started from q_pred. A sample that fails is retried from the closest
@@ -13,11 +15,52 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace exemplar {
 namespace {
 
 const char* hand_name(Hand h) { return h == Hand::Right ? "right" : "left"; }
+
+// Sample points along one arm capsule's axis, in its link frame.
+struct ArmPoints {
+  std::string link;
+  Eigen::Matrix3Xd offsets;
+  double radius = 0;
+};
+
+std::vector<ArmPoints> arm_points(const RobotModel& robot, int points) {
+  std::vector<ArmPoints> out;
+  const int np = std::max(points, 2);
+  for (const LinkCapsule& c : robot.arm_capsules()) {
+    ArmPoints a{c.link, Eigen::Matrix3Xd(3, np), c.radius};
+    for (int i = 0; i < np; ++i) a.offsets.col(i) = c.a + (c.b - c.a) * (static_cast<double>(i) / (np - 1));
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
+// max over the half-spaces of n.p - d, and which one.
+double face_value(const std::vector<Eigen::Vector4d>& planes, const Eigen::Vector3d& x, size_t* face = nullptr) {
+  double best = -std::numeric_limits<double>::infinity();
+  for (size_t f = 0; f < planes.size(); ++f) {
+    const double v = planes[f].head<3>().dot(x) - planes[f](3);
+    if (v > best) {
+      best = v;
+      if (face) *face = f;
+    }
+  }
+  return best;
+}
+
+// Clearance of one capsule's points (min over them).
+double capsule_clearance(const RobotModel& robot, const ArmPoints& a, const Eigen::VectorXd& q,
+                         const std::vector<Eigen::Vector4d>& planes) {
+  const Eigen::Matrix3Xd pts = robot.point_positions(q, a.link, a.offsets);
+  double c = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < pts.cols(); ++i) c = std::min(c, face_value(planes, pts.col(i)) - a.radius);
+  return c;
+}
 
 struct Problem {
   const RobotModel* robot = nullptr;
@@ -28,6 +71,11 @@ struct Problem {
   double w_smooth = 0, w_accel = 0;
   double scale = 1;                        // objective multiplier
   bool reach_only = false;                 // objective = squared distance to targets
+  std::vector<ArmPoints> arms;             // every arm capsule
+  std::vector<size_t> watched;             // those constrained in this solve
+  const std::vector<Eigen::Vector4d>* planes = nullptr;  // this sample's obstacle
+  double clearance = 0;
+  size_t points = 0;                       // per capsule
 };
 
 double objective(unsigned n, const double* x, double* grad, void* data) {
@@ -80,6 +128,24 @@ void constraints(unsigned m, double* result, unsigned n, const double* x, double
   }
 }
 
+// c_r = r + clearance - max_f (n_f . p_r - d_f) <= 0 for every watched capsule point.
+void clearance_constraints(unsigned m, double* result, unsigned n, const double* x, double* grad, void* data) {
+  const Problem& p = *static_cast<const Problem*>(data);
+  Eigen::Map<const Eigen::VectorXd> q(x, n);
+  Eigen::MatrixXd J;
+  unsigned r = 0;
+  for (size_t w : p.watched) {
+    const ArmPoints& a = p.arms[w];
+    const Eigen::Matrix3Xd pts = p.robot->point_positions(q, a.link, a.offsets, grad ? &J : nullptr);
+    for (Eigen::Index i = 0; i < pts.cols() && r < m; ++i, ++r) {
+      size_t f = 0;
+      result[r] = a.radius + p.clearance - face_value(*p.planes, pts.col(i), &f);
+      if (grad)
+        Eigen::Map<Eigen::RowVectorXd>(grad + r * n, n) = -(*p.planes)[f].head<3>().transpose() * J.middleRows<3>(3 * i);
+    }
+  }
+}
+
 // Runs SLSQP from x0 (clamped into the bounds); returns the final point.
 Eigen::VectorXd run(Problem& p, const Eigen::VectorXd& x0, int max_evaluations) {
   const unsigned n = static_cast<unsigned>(x0.size());
@@ -89,6 +155,8 @@ Eigen::VectorXd run(Problem& p, const Eigen::VectorXd& x0, int max_evaluations) 
   opt.set_min_objective(objective, &p);
   if (!p.reach_only && !p.hands.empty())
     opt.add_equality_mconstraint(constraints, &p, std::vector<double>(3 * p.hands.size(), 1e-7));
+  if (!p.reach_only && !p.watched.empty())
+    opt.add_inequality_mconstraint(clearance_constraints, &p, std::vector<double>(p.watched.size() * p.points, 1e-7));
   opt.set_xtol_abs(1e-6);
   opt.set_ftol_abs(1e-14);
   opt.set_maxeval(max_evaluations);
@@ -115,7 +183,24 @@ std::pair<double, Hand> worst(const Problem& p, const Eigen::VectorXd& q) {
 
 bool finite(const Eigen::VectorXd& q) { return q.allFinite(); }
 
+// Capsules within `watch` of violating their clearance at q.
+std::vector<size_t> near_capsules(const Problem& p, const Eigen::VectorXd& q, double watch) {
+  std::vector<size_t> out;
+  if (!p.planes || p.planes->empty()) return out;
+  for (size_t c = 0; c < p.arms.size(); ++c)
+    if (capsule_clearance(*p.robot, p.arms[c], q, *p.planes) < p.clearance + watch) out.push_back(c);
+  return out;
+}
+
 }  // namespace
+
+double arm_clearance(const RobotModel& robot, const Eigen::VectorXd& q, const std::vector<Eigen::Vector4d>& obstacle,
+                     int points) {
+  double c = std::numeric_limits<double>::infinity();
+  if (obstacle.empty()) return c;
+  for (const ArmPoints& a : arm_points(robot, points)) c = std::min(c, capsule_clearance(robot, a, q, obstacle));
+  return c;
+}
 
 IkError::IkError(size_t sample_, Hand hand_, double distance_, const std::string& what)
     : std::runtime_error(what), sample(sample_), hand(hand_), distance(distance_) {}
@@ -147,6 +232,12 @@ std::vector<Eigen::VectorXd> ArmIk::solve(const std::vector<HandTargets>& target
     p.wp(i) = options_.w_posture * (i < 3 ? options_.waist_factor : 1.0);
   }
   auto clamp = [&](const Eigen::VectorXd& q) { return q.cwiseMax(p.lo).cwiseMin(p.hi); };
+  p.arms = arm_points(robot_, options_.capsule_points);
+  p.points = static_cast<size_t>(std::max(options_.capsule_points, 2));
+  p.clearance = options_.arm_clearance;
+  // A capsule further than this from its clearance at the warm start is left
+  // out of the sample's problem (checked after the solve).
+  constexpr double kWatch = 0.08;
 
   std::vector<Eigen::VectorXd> out;
   out.reserve(targets.size());
@@ -182,6 +273,8 @@ std::vector<Eigen::VectorXd> ArmIk::solve(const std::vector<HandTargets>& target
     p.reach_only = false;
     // Start from the extrapolation: nearly feasible and nearly optimal.
     const Eigen::VectorXd x0 = clamp(p.pred);
+    p.planes = &targets[k].obstacle;
+    p.watched = near_capsules(p, x0, kWatch);
     Eigen::VectorXd q = run(p, x0, evals);
     if (!finite(q) || worst(p, q).first > options_.tolerance) {
       // Closest pose first (unconstrained, bounded), then the full problem from there.
@@ -204,6 +297,18 @@ std::vector<Eigen::VectorXd> ArmIk::solve(const std::vector<HandTargets>& target
       }
       q = run(p, reach, 4 * options_.max_evaluations);
       if (!finite(q) || worst(p, q).first > options_.tolerance) q = reach;
+    }
+    // A capsule left out that came too close: solve again with every capsule.
+    if (p.watched.size() < p.arms.size() && finite(q)) {
+      const std::vector<size_t> near = near_capsules(p, q, 0.0);
+      if (std::any_of(near.begin(), near.end(), [&](size_t c) {
+            return std::find(p.watched.begin(), p.watched.end(), c) == p.watched.end();
+          })) {
+        p.watched.resize(p.arms.size());
+        for (size_t c = 0; c < p.arms.size(); ++c) p.watched[c] = c;
+        const Eigen::VectorXd q2 = run(p, q, 4 * options_.max_evaluations);
+        if (finite(q2) && worst(p, q2).first <= options_.tolerance) q = q2;
+      }
     }
     out.push_back(q);
   }

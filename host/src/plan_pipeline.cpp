@@ -206,10 +206,28 @@ Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel
       if (plan.hand_of[c] == 0) { targets[k].right = p; targets[k].right_active = true; }
       else { targets[k].left = p; targets[k].left_active = true; }
     }
+    // The box at this sample, for the arms to keep out of: its side faces and end caps.
+    if (!opt.arm_clearance) continue;
+    std::vector<Eigen::Vector4d>& box = targets[k].obstacle;
+    const Object& obj = *tg.object;
+    for (size_t e = 0; e < obj.edge_count(); ++e) {
+      const int edge = static_cast<int>(e);
+      const Eigen::Vector3d nw = scene.dir_to_world(-rotate(obj.inward_normal(edge), tg.theta[k]));
+      const Eigen::Vector3d on = scene.to_world(rotate(obj.edge_start(edge) - obj.pivot(), tg.theta[k]), 0.0);
+      box.emplace_back(nw.x(), nw.y(), nw.z(), nw.dot(on));
+    }
+    for (double side : {1.0, -1.0}) {
+      const Eigen::Vector3d nw = side * scene.axis;
+      box.emplace_back(nw.x(), nw.y(), nw.z(), nw.dot(scene.pivot) + 0.5 * target.object.depth);
+    }
   }
   const Eigen::VectorXd home = scene.home_pose(robot);
   IkOptions ik_options;
   ik_options.posture = home;
+  // Keeping the arms clear of the box (the obstacles above) leans on the
+  // waist: at the default factor its yaw reaches the soft limit zone (0.53 rad
+  // mid-tumble on box-30x52) and can no longer follow a demonstrator's waist.
+  if (opt.arm_clearance) ik_options.waist_factor = 10.0;
   std::vector<Eigen::VectorXd> qs;
   try {
     if (!demo.joint_q.empty()) {

@@ -53,6 +53,8 @@ struct RobotModel::Impl {
   std::array<std::vector<int>, 2> chain_index;     // chain joint -> model index
   std::vector<int> tree_index;                     // model index -> tree q_nr
   double mass = 0;
+  std::vector<LinkCapsule> capsules;
+  std::map<std::string, std::pair<int, int>> segment_of;  // link -> (hand chain, segment count to its tip)
 
   // Solvers and scratch (they refer to the members above, so Impl never moves).
   std::array<std::unique_ptr<KDL::ChainFkSolverPos_recursive>, 2> fk;
@@ -67,7 +69,7 @@ struct RobotModel::Impl {
   Impl(const Impl& o)
       : name(o.name), identity(o.identity), hand_radius(o.hand_radius), joints(o.joints),
         tree(o.tree), chain(o.chain), chain_index(o.chain_index), tree_index(o.tree_index),
-        mass(o.mass) {
+        mass(o.mass), capsules(o.capsules), segment_of(o.segment_of) {
     build_solvers();
   }
   Impl& operator=(const Impl&) = delete;
@@ -206,6 +208,28 @@ RobotModel RobotModel::load(const std::string& urdf_path) {
   for (const auto& [sname, element] : impl->tree.getSegments())
     impl->mass += GetTreeElementSegment(element).getInertia().getMass();
 
+  // Arm links: every segment of a hand chain below the shared waist; their cylinder collisions.
+  for (size_t h = 0; h < 2; ++h) {
+    const KDL::Chain& chain = impl->chain[h];
+    for (unsigned s = 0; s < chain.getNrOfSegments(); ++s) {
+      const std::string& seg = chain.getSegment(s).getName();
+      if (!impl->segment_of.count(seg)) impl->segment_of[seg] = {static_cast<int>(h), static_cast<int>(s) + 1};
+    }
+  }
+  for (const auto& [seg, where] : impl->segment_of) {
+    if (seg == kHandLink[0] || seg == kHandLink[1]) continue;
+    urdf::LinkConstSharedPtr link = model->getLink(seg);
+    if (!link) continue;  // the hand-centre tip segments
+    for (const auto& c : link->collision_array) {
+      if (!c || !c->geometry || c->geometry->type != urdf::Geometry::CYLINDER) continue;
+      const auto& cyl = static_cast<const urdf::Cylinder&>(*c->geometry);
+      const auto& o = c->origin;
+      const urdf::Vector3 half = o.rotation * urdf::Vector3(0, 0, 0.5 * cyl.length);
+      const Eigen::Vector3d p(o.position.x, o.position.y, o.position.z), e(half.x, half.y, half.z);
+      impl->capsules.push_back({seg, p - e, p + e, cyl.radius});
+    }
+  }
+
   impl->build_solvers();
   return RobotModel(std::move(impl));
 }
@@ -241,6 +265,53 @@ Eigen::Matrix3Xd RobotModel::hand_jacobian(const Eigen::VectorXd& q, Hand h) con
     J.col(idx[i]) = impl_->j_chain[k].data.block<3, 1>(0, static_cast<Eigen::Index>(i));
   return J;
 }
+
+Eigen::Matrix3Xd RobotModel::point_positions(const Eigen::VectorXd& q, const std::string& link,
+                                             const Eigen::Matrix3Xd& offsets, Eigen::MatrixXd* jacobian) const {
+  Impl& m = *impl_;
+  const auto it = m.segment_of.find(link);
+  if (it == m.segment_of.end()) throw std::invalid_argument("RobotModel: link '" + link + "' is on no hand chain");
+  const size_t k = static_cast<size_t>(it->second.first);
+  const int seg = it->second.second;
+  m.load_chain(q, k);
+  KDL::Frame f;
+  if (m.fk[k]->JntToCart(m.q_chain[k], f, seg) < 0) throw std::runtime_error("RobotModel: KDL forward kinematics failed for " + link);
+  const Eigen::Index n = offsets.cols();
+  Eigen::Matrix3Xd out(3, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const KDL::Vector p = f * KDL::Vector(offsets(0, i), offsets(1, i), offsets(2, i));
+    out.col(i) = Eigen::Vector3d(p.x(), p.y(), p.z());
+  }
+  if (jacobian) {
+    if (m.jac[k]->JntToJac(m.q_chain[k], m.j_chain[k], seg) < 0)
+      throw std::runtime_error("RobotModel: KDL Jacobian failed for " + link);
+    jacobian->setZero(3 * n, static_cast<Eigen::Index>(dof()));
+    const auto& idx = m.chain_index[k];
+    KDL::Jacobian J(m.j_chain[k].columns());
+    for (Eigen::Index i = 0; i < n; ++i) {
+      J.data = m.j_chain[k].data;
+      const Eigen::Vector3d r = out.col(i) - Eigen::Vector3d(f.p.x(), f.p.y(), f.p.z());
+      J.changeRefPoint(KDL::Vector(r.x(), r.y(), r.z()));
+      for (size_t c = 0; c < idx.size(); ++c)
+        jacobian->block<3, 1>(3 * i, idx[c]) = J.data.block<3, 1>(0, static_cast<Eigen::Index>(c));
+    }
+  }
+  return out;
+}
+
+Eigen::Vector3d RobotModel::point_position(const Eigen::VectorXd& q, const std::string& link,
+                                           const Eigen::Vector3d& offset) const {
+  return point_positions(q, link, offset).col(0);
+}
+
+Eigen::Matrix3Xd RobotModel::point_jacobian(const Eigen::VectorXd& q, const std::string& link,
+                                            const Eigen::Vector3d& offset) const {
+  Eigen::MatrixXd J;
+  point_positions(q, link, offset, &J);
+  return J;
+}
+
+const std::vector<LinkCapsule>& RobotModel::arm_capsules() const { return impl_->capsules; }
 
 Eigen::VectorXd RobotModel::inverse_dynamics(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                                              const Eigen::VectorXd& qdd) const {

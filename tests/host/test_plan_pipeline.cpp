@@ -1,6 +1,7 @@
 // The whole plan on the shipped demonstration: every sample in equilibrium and
 // inside its cones, hands on their contact points, joints within limits, the
 // critical point kept in time, the table within its size budget and decodable.
+#include "exemplar/arm_ik.hpp"
 #include "exemplar/plan_pipeline.hpp"
 
 #include <gtest/gtest.h>
@@ -135,4 +136,29 @@ TEST(PlanPipeline, DemonstratorJointNamesMustExistOnTheRobot) {
   demo.joint_rate = 120;
   demo.joint_q.assign(demo.t.size(), std::vector<double>{0.0});
   EXPECT_THROW(make_plan(demo, target_file("box-30x52.json"), fx().robot, fx().scene), InputError);
+}
+
+TEST(PlanPipeline, ArmClearanceOptionKeepsTheArmsOutOfTheBox) {
+  // Opt-in for now (plan_pipeline.hpp): with it, the arms stay 1 cm out of the
+  // box at every sample while the hands stay on their contacts.
+  PlanOptions opt;
+  opt.arm_clearance = true;
+  const Target target = target_file("box-30x52.json");
+  const Plan plan = make_plan(fx().demo, target, fx().robot, fx().scene, opt);
+  check_plan(plan, target);
+  const Object& o = *plan.target.object;
+  double worst = INFINITY;
+  for (size_t k = 0; k < plan.target.t.size(); ++k) {
+    std::vector<Eigen::Vector4d> box;  // the box's faces, rebuilt here from the plan's rotation
+    for (int e = 0; e < static_cast<int>(o.edge_count()); ++e) {
+      const Eigen::Vector3d n = fx().scene.dir_to_world(-rotate(o.inward_normal(e), plan.target.theta[k]));
+      const Eigen::Vector3d p = fx().scene.to_world(rotate(o.edge_start(e) - o.pivot(), plan.target.theta[k]), 0.0);
+      box.emplace_back(n.x(), n.y(), n.z(), n.dot(p));
+    }
+    for (double side : {1.0, -1.0})
+      box.emplace_back(side * fx().scene.axis.x(), side * fx().scene.axis.y(), side * fx().scene.axis.z(),
+                       side * fx().scene.axis.dot(fx().scene.pivot) + 0.5 * target.object.depth);
+    worst = std::min(worst, arm_clearance(fx().robot, plan.q.row(static_cast<Eigen::Index>(k)).transpose(), box, 5));
+  }
+  EXPECT_GE(worst, 0.01 - 1e-4) << "m, worst arm clearance from the box over the plan";
 }

@@ -17,6 +17,11 @@ namespace exemplar {
 struct HandTargets {
   Eigen::Vector3d right = Eigen::Vector3d::Zero(), left = Eigen::Vector3d::Zero();  // world, hand centres
   bool right_active = false, left_active = false;
+  // Optional obstacle for the arms at this sample (e.g. the box): a convex
+  // body as outward half-spaces n.x <= d, one (n, d) per entry, n unit, world
+  // frame. Every arm capsule (RobotModel::arm_capsules, not the hand spheres)
+  // keeps IkOptions::arm_clearance outside it. Empty: no obstacle.
+  std::vector<Eigen::Vector4d> obstacle;
 };
 
 struct IkOptions {
@@ -30,6 +35,8 @@ struct IkOptions {
   double limit_zone = 0.15;     // rad inside the margin where a soft penalty pushes off the limit
   double w_limit = 0.05;        // weight of that penalty
   int max_evaluations = 300;    // per sample and attempt
+  double arm_clearance = 0.01;  // m kept between every arm capsule and the sample's obstacle
+  int capsule_points = 5;       // points checked along each capsule's axis (ends included)
   Eigen::VectorXd posture;      // reference when no trajectory is given; empty: robot.home()
 };
 
@@ -41,6 +48,12 @@ class IkError : public std::runtime_error {
   Hand hand;        // the hand furthest from its target
   double distance;  // its best distance found (m)
 };
+
+// The arms' clearance from an obstacle (HandTargets::obstacle) at q: over
+// `points` points along each arm capsule's axis, the smallest of
+// max_faces(n.p - d) - capsule radius (m; negative: inside). +inf without an obstacle.
+double arm_clearance(const RobotModel& robot, const Eigen::VectorXd& q, const std::vector<Eigen::Vector4d>& obstacle,
+                     int points = 5);
 
 class ArmIk {
  public:

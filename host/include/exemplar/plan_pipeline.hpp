@@ -28,6 +28,10 @@ struct PlanOptions {
   double clearance = 0.06;      // m: hand stand-off from its contact while inactive
   double approach = 0.4;        // s: time to close that stand-off before activation
   double torque_floor = 0.05;   // force/torque ratio uses |tau| >= this * m g ell
+  // Keep the arm capsules 1 cm out of the box in the IK. Off by default for now:
+  // with it the IK leans the torso back (waist pitch -0.22 rad on box-30x52),
+  // which some process tests' assumptions do not survive yet (see host/README.md).
+  bool arm_clearance = false;
 };
 
 // A plan that cannot be made: `check` names what failed ("ground role",

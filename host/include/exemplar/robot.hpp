@@ -24,6 +24,14 @@ struct JointInfo {
 
 enum class Hand { Right = 0, Left = 1 };
 
+// A collision cylinder of an arm link, taken as the capsule of segment a-b
+// (link frame, the cylinder's end-cap centres) and radius: it contains the cylinder.
+struct LinkCapsule {
+  std::string link;
+  Eigen::Vector3d a, b;
+  double radius;
+};
+
 class RobotModel {
  public:
   // Throws InputError("robot", ...) if the file is missing or not a URDF of a
@@ -47,6 +55,19 @@ class RobotModel {
   // World position of the hand sphere's centre, and its 3 x dof Jacobian.
   Eigen::Vector3d hand_center(const Eigen::VectorXd& q, Hand h) const;
   Eigen::Matrix3Xd hand_jacobian(const Eigen::VectorXd& q, Hand h) const;
+
+  // World positions of points fixed in `link` (offsets in the link frame, one
+  // per column) and, if `jacobian` is given, their 3 x dof Jacobians stacked
+  // (rows 3i..3i+2 for point i). The link must be on a hand chain (KDL chain
+  // solvers to that segment); std::invalid_argument otherwise.
+  Eigen::Matrix3Xd point_positions(const Eigen::VectorXd& q, const std::string& link,
+                                   const Eigen::Matrix3Xd& offsets, Eigen::MatrixXd* jacobian = nullptr) const;
+  Eigen::Vector3d point_position(const Eigen::VectorXd& q, const std::string& link, const Eigen::Vector3d& offset) const;
+  Eigen::Matrix3Xd point_jacobian(const Eigen::VectorXd& q, const std::string& link, const Eigen::Vector3d& offset) const;
+
+  // The cylinder collisions of the arm links between the waist and the hands
+  // (upper arms and forearms of data/robot/humanoid.urdf).
+  const std::vector<LinkCapsule>& arm_capsules() const;
 
   // Joint torques for motion (q, qd, qdd) with gravity 9.81 m/s^2 along -z and
   // no contact (recursive Newton-Euler over the whole tree).
