@@ -24,7 +24,7 @@ std::string at_time(double t) {
 }
 
 // Forces along a trajectory; a sample with no solution names its time.
-void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity) {
+void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, double preload = 0.0) {
   tr.forces.clear();
   for (size_t k = 0; k < tr.t.size(); ++k) {
     ForceProblem fp;
@@ -34,6 +34,7 @@ void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity) {
     fp.rotation = tr.theta[k];
     fp.mu_hand = mu;
     fp.mu_ground = mu_ground;
+    fp.min_normal = preload;
     for (size_t c = 0; c < tr.points.size(); ++c) fp.hands.push_back({tr.points[c], tr.normals[c], tr.active[k][c]});
     try {
       tr.forces.push_back(solve_contact_forces(fp));
@@ -190,7 +191,7 @@ Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel
   } catch (const PlanError& e) {
     throw InputError("trajectory", std::string("the demonstration itself is not in equilibrium: ") + e.what());
   }
-  solve_track(tg, opt.mu_factor * mu_hand, mu_ground, g);
+  solve_track(tg, opt.mu_factor * mu_hand, mu_ground, g, opt.preload);
   stage("forces");
 
   // 4. Arm motion: each hand's sphere centre on its contact point (plus stand-off).

@@ -32,6 +32,7 @@ struct PlanOptions {
   // with it the IK leans the torso back (waist pitch -0.22 rad on box-30x52),
   // which some process tests' assumptions do not survive yet (see host/README.md).
   bool arm_clearance = false;
+  double preload = 0.0;         // N: least normal force of every active hand in the plan (0: the pure optimum)
 };
 
 // A plan that cannot be made: `check` names what failed ("ground role",
