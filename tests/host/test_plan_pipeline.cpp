@@ -162,3 +162,14 @@ TEST(PlanPipeline, ArmClearanceOptionKeepsTheArmsOutOfTheBox) {
   }
   EXPECT_GE(worst, 0.01 - 1e-4) << "m, worst arm clearance from the box over the plan";
 }
+
+TEST(PlanPipeline, PreloadKeepsEveryActiveHandPressing) {
+  PlanOptions opt;
+  opt.preload = 2.0;
+  const Target target = target_file("box-30x52.json");
+  const Plan plan = make_plan(fx().demo, target, fx().robot, fx().scene, opt);
+  check_plan(plan, target);
+  for (size_t k = 0; k < plan.target.t.size(); ++k)
+    for (size_t c = 0; c < plan.target.points.size(); ++c)
+      if (plan.target.active[k][c]) EXPECT_GE(plan.target.forces[k].normal[c], 2.0 - 1e-9) << "t " << plan.target.t[k];
+}
