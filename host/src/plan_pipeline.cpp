@@ -64,6 +64,23 @@ double standoff(const DemoContact& c, double t, const PlanOptions& o) {
   return o.clearance * s * s * s * (10 + s * (6 * s - 15));
 }
 
+// The box rotated by theta as outward half-spaces (n, d) in the world, n.x <= d
+// inside: its side faces and its two end caps.
+std::vector<Eigen::Vector4d> box_obstacle(const Object& obj, double depth, double theta, const Scene& scene) {
+  std::vector<Eigen::Vector4d> box;
+  for (size_t e = 0; e < obj.edge_count(); ++e) {
+    const int edge = static_cast<int>(e);
+    const Eigen::Vector3d nw = scene.dir_to_world(-rotate(obj.inward_normal(edge), theta));
+    const Eigen::Vector3d on = scene.to_world(rotate(obj.edge_start(edge) - obj.pivot(), theta), 0.0);
+    box.emplace_back(nw.x(), nw.y(), nw.z(), nw.dot(on));
+  }
+  for (double side : {1.0, -1.0}) {
+    const Eigen::Vector3d nw = side * scene.axis;
+    box.emplace_back(nw.x(), nw.y(), nw.z(), nw.dot(scene.pivot) + 0.5 * depth);
+  }
+  return box;
+}
+
 // Central differences (second-order one-sided at the ends) along the rows.
 Eigen::MatrixXd differentiate(const Eigen::MatrixXd& x, double dt) {
   const Eigen::Index n = x.rows();
@@ -207,20 +224,8 @@ Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel
       if (plan.hand_of[c] == 0) { targets[k].right = p; targets[k].right_active = true; }
       else { targets[k].left = p; targets[k].left_active = true; }
     }
-    // The box at this sample, for the arms to keep out of: its side faces and end caps.
-    if (!opt.arm_clearance) continue;
-    std::vector<Eigen::Vector4d>& box = targets[k].obstacle;
-    const Object& obj = *tg.object;
-    for (size_t e = 0; e < obj.edge_count(); ++e) {
-      const int edge = static_cast<int>(e);
-      const Eigen::Vector3d nw = scene.dir_to_world(-rotate(obj.inward_normal(edge), tg.theta[k]));
-      const Eigen::Vector3d on = scene.to_world(rotate(obj.edge_start(edge) - obj.pivot(), tg.theta[k]), 0.0);
-      box.emplace_back(nw.x(), nw.y(), nw.z(), nw.dot(on));
-    }
-    for (double side : {1.0, -1.0}) {
-      const Eigen::Vector3d nw = side * scene.axis;
-      box.emplace_back(nw.x(), nw.y(), nw.z(), nw.dot(scene.pivot) + 0.5 * target.object.depth);
-    }
+    // The box at this sample, for the arms to keep out of.
+    if (opt.arm_clearance) targets[k].obstacle = box_obstacle(*tg.object, target.object.depth, tg.theta[k], scene);
   }
   const Eigen::VectorXd home = scene.home_pose(robot);
   IkOptions ik_options;

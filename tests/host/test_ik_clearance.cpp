@@ -7,6 +7,7 @@
 #include "exemplar/arm_ik.hpp"
 #include "exemplar/plan_pipeline.hpp"
 #include "geometry.hpp"
+#include "shipped_fixture.hpp"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -20,35 +21,8 @@ using namespace exemplar;
 
 namespace {
 
-struct Fixture {
-  Demonstration demo = parse_demonstration(read_json_file(EXEMPLAR_DATA "/demonstration.json"));
-  RobotModel robot = RobotModel::load(EXEMPLAR_DATA "/robot/humanoid.urdf");
-  Scene scene = Scene::load(EXEMPLAR_DATA "/scene.json");
-};
-
-const Fixture& fx() {
-  static const Fixture f;
-  return f;
-}
-
-// The tumbled box at angle theta as outward half-spaces (n, d), n.x <= d inside.
-std::vector<Eigen::Vector4d> box_faces(const Object& obj, double depth, double theta, const Scene& s) {
-  std::vector<Eigen::Vector4d> out;
-  const Eigen::Rotation2Dd R(theta);
-  const size_t n = obj.vertices.size();
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d a = R * (obj.vertices[i] - obj.pivot()), b = R * (obj.vertices[(i + 1) % n] - obj.pivot());
-    const Eigen::Vector2d e = b - a;
-    const Eigen::Vector2d out2 = Eigen::Vector2d(e.y(), -e.x()).normalized();  // counter-clockwise polygon
-    const Eigen::Vector3d nw = s.dir_to_world(out2);
-    out.emplace_back(nw.x(), nw.y(), nw.z(), nw.dot(s.to_world(a, 0)));
-  }
-  for (double side : {1.0, -1.0}) {
-    const Eigen::Vector3d nw = side * s.axis;
-    out.emplace_back(nw.x(), nw.y(), nw.z(), nw.dot(s.pivot) + 0.5 * depth);
-  }
-  return out;
-}
+using test::box_faces;
+const test::Shipped& fx() { return test::shipped(); }
 
 }  // namespace
 
@@ -83,7 +57,7 @@ TEST(RobotModel, LinkPointsAndTheirJacobians) {
 // The shipped plans' own hand paths (the hand centres of their joint
 // trajectories, stand-offs included) with the tumbling box as the obstacle.
 TEST(ArmIk, KeepsTheArmsOutOfTheBoxForEveryShippedTarget) {
-  const Fixture& f = fx();
+  const test::Shipped& f = fx();
   IkOptions o;
   o.posture = f.scene.home_pose(f.robot);
   o.waist_factor = 10.0;  // keeps the waist off its soft limit zone while the arms clear the box

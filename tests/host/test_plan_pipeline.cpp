@@ -3,6 +3,7 @@
 // critical point kept in time, the table within its size budget and decodable.
 #include "exemplar/arm_ik.hpp"
 #include "exemplar/plan_pipeline.hpp"
+#include "shipped_fixture.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,23 +13,11 @@ using namespace exemplar;
 
 namespace {
 
-struct Fixture {
-  Demonstration demo = parse_demonstration(read_json_file(EXEMPLAR_DATA "/demonstration.json"));
-  RobotModel robot = RobotModel::load(EXEMPLAR_DATA "/robot/humanoid.urdf");
-  Scene scene = Scene::load(EXEMPLAR_DATA "/scene.json");
-};
-
-const Fixture& fx() {
-  static const Fixture f;
-  return f;
-}
-
-Target target_file(const char* name) {
-  return parse_target(read_json_file(std::string(EXEMPLAR_DATA "/targets/") + name));
-}
+const test::Shipped& fx() { return test::shipped(); }
+using test::target_file;
 
 void check_plan(const Plan& plan, const Target& target) {
-  const Fixture& f = fx();
+  const test::Shipped& f = fx();
   const size_t n = plan.target.t.size();
   ASSERT_GT(n, 250u);
   const double mu = 0.8 * target.mu_hand.value_or(f.demo.mu_hand);
@@ -149,15 +138,7 @@ TEST(PlanPipeline, ArmClearanceOptionKeepsTheArmsOutOfTheBox) {
   const Object& o = *plan.target.object;
   double worst = INFINITY;
   for (size_t k = 0; k < plan.target.t.size(); ++k) {
-    std::vector<Eigen::Vector4d> box;  // the box's faces, rebuilt here from the plan's rotation
-    for (int e = 0; e < static_cast<int>(o.edge_count()); ++e) {
-      const Eigen::Vector3d n = fx().scene.dir_to_world(-rotate(o.inward_normal(e), plan.target.theta[k]));
-      const Eigen::Vector3d p = fx().scene.to_world(rotate(o.edge_start(e) - o.pivot(), plan.target.theta[k]), 0.0);
-      box.emplace_back(n.x(), n.y(), n.z(), n.dot(p));
-    }
-    for (double side : {1.0, -1.0})
-      box.emplace_back(side * fx().scene.axis.x(), side * fx().scene.axis.y(), side * fx().scene.axis.z(),
-                       side * fx().scene.axis.dot(fx().scene.pivot) + 0.5 * target.object.depth);
+    const auto box = test::box_faces(o, target.object.depth, plan.target.theta[k], fx().scene);
     worst = std::min(worst, arm_clearance(fx().robot, plan.q.row(static_cast<Eigen::Index>(k)).transpose(), box, 5));
   }
   EXPECT_GE(worst, 0.01 - 1e-4) << "m, worst arm clearance from the box over the plan";

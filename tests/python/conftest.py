@@ -57,6 +57,13 @@ def shipped_problem():
 
 
 @pytest.fixture(scope="session")
+def fw():
+    if not FW.is_file():
+        pytest.fail(f"{FW} is missing: build it with `make` in {ROOT} first", pytrace=False)
+    return FW
+
+
+@pytest.fixture(scope="session")
 def shipped_plan_file(run_plan, tmp_path_factory):
     """plan.bin of the shipped demonstration onto the 0.30 x 0.52 m box."""
     out = tmp_path_factory.mktemp("shipped-plan") / "plan.bin"
@@ -66,7 +73,7 @@ def shipped_plan_file(run_plan, tmp_path_factory):
 
 
 @pytest.fixture
-def ns():
+def ns(fw):
     """A fresh private network namespace (loopback + multicast route) for LCM between processes."""
     from exemplar.netns import NetNamespace
 
@@ -74,7 +81,5 @@ def ns():
     if not ok:
         pytest.fail(f"no private network namespace here ({why}): these tests need two processes on LCM "
                     "(run as root, or where unshare -n is allowed)", pytrace=False)
-    if not FW.is_file():
-        pytest.fail(f"{FW} is missing: build it with `make` in {ROOT} first", pytrace=False)
     with NetNamespace() as n:
         yield n

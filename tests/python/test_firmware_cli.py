@@ -9,14 +9,6 @@ import time
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-from conftest import FW  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def fw():
-    if not FW.is_file():
-        pytest.fail(f"{FW} is missing: build it with `make` in {ROOT} first", pytrace=False)
-    return FW
 
 
 @pytest.fixture(scope="module")
