@@ -127,16 +127,12 @@ Json regions_json(const Problem& pb, const RegionResult& r, Select select) {
     Json jc;
     jc["name"] = c.name;
     Json ivs = Json::array();
-    double length = 0;
-    for (const Interval& iv : c.intervals) {
-      ivs.push_back({{"edge", iv.edge}, {"u0", iv.u0}, {"u1", iv.u1}});
-      length += (iv.u1 - iv.u0) * pb.target.edge_vector(iv.edge).norm();
-    }
+    for (const Interval& iv : c.intervals) ivs.push_back({{"edge", iv.edge}, {"u0", iv.u0}, {"u1", iv.u1}});
     jc["intervals"] = ivs;
     jc["chosen"] = c.chosen ? Json{{"edge", c.chosen->edge}, {"u", c.chosen->u}, {"point", vec(c.chosen->point)}}
                             : Json(nullptr);
     jc["mapped_example"] = vec(c.mapped_example);
-    jc["length"] = length;
+    jc["length"] = region_length(pb.target, c.intervals);
     contacts.push_back(jc);
   }
   out["contacts"] = contacts;

@@ -133,11 +133,15 @@ Vec2 bbox_size(const Object& o) {
   return hi - lo;
 }
 
-double interval_length(const Object& o, const Interval& iv) {
-  return (iv.u1 - iv.u0) * o.edge_vector(iv.edge).norm();
-}
-
 }  // namespace
+
+double interval_length(const Object& o, const Interval& iv) { return (iv.u1 - iv.u0) * o.edge_vector(iv.edge).norm(); }
+
+double region_length(const Object& o, const std::vector<Interval>& intervals) {
+  double len = 0;
+  for (const Interval& iv : intervals) len += interval_length(o, iv);
+  return len;
+}
 
 RegionResult RegionPlanner::regions(Select select) const {
   const Problem& pb = problem_;

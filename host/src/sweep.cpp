@@ -51,8 +51,7 @@ Json run_sweep(const Problem& base, SweepVar var, const SweepRange& range, Selec
       for (int e = 0; e < static_cast<int>(pb.target.edge_count()); ++e) perimeter += pb.target.edge_vector(e).norm();
       Json lengths = Json::array(), fractions = Json::array();
       for (const ContactRegion& c : r.contacts) {
-        double len = 0;
-        for (const Interval& iv : c.intervals) len += (iv.u1 - iv.u0) * pb.target.edge_vector(iv.edge).norm();
+        const double len = region_length(pb.target, c.intervals);
         lengths.push_back(len);
         fractions.push_back(len / perimeter);
       }

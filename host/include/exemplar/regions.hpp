@@ -73,6 +73,10 @@ struct Interval {
   double u0, u1;
 };
 
+// Length (m) of intervals on `obj`'s edges.
+double interval_length(const Object& obj, const Interval& iv);
+double region_length(const Object& obj, const std::vector<Interval>& intervals);
+
 struct Chosen {
   int edge;
   double u;
