@@ -1,15 +1,11 @@
 // The simulator's LCM face (channels and messages of lcmtypes/README.md):
 // joint_state_t, box_state_t, sim_truth_t and sim_status_t out, joint_command_t
-// in. Incoming commands are decoded here (an undecodable one is counted, not
+// in (the default transport; also the truth and status side of CanTransport). Incoming commands are decoded here (an undecodable one is counted, not
 // fatal) and queued until the loop takes them; waiting is poll() on LCM's
 // file descriptor with a microsecond timeout.
 #pragma once
 
-#include "exemplar/box_state_t.hpp"
-#include "exemplar/joint_command_t.hpp"
-#include "exemplar/joint_state_t.hpp"
-#include "exemplar/sim_status_t.hpp"
-#include "exemplar/sim_truth_t.hpp"
+#include "transport.hpp"
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -27,23 +23,22 @@ inline constexpr const char* kSimTruth = "EXEMPLAR_SIM_TRUTH";
 inline constexpr const char* kSimStatus = "EXEMPLAR_SIM_STATUS";
 }  // namespace channel
 
-class LcmTransport {
+class LcmTransport : public Transport {
  public:
   // url "" is LCM's default (LCM_DEFAULT_URL or udpm://239.255.76.67:7667?ttl=0).
   // Throws std::runtime_error if LCM cannot be opened on it.
   explicit LcmTransport(const std::string& url);
 
-  void publish(const exemplar::joint_state_t& m) { lcm_.publish(channel::kJointState, &m); }
-  void publish(const exemplar::box_state_t& m) { lcm_.publish(channel::kBoxState, &m); }
-  void publish(const exemplar::sim_truth_t& m) { lcm_.publish(channel::kSimTruth, &m); }
-  void publish(const exemplar::sim_status_t& m) { lcm_.publish(channel::kSimStatus, &m); }
+  void publish(const exemplar::joint_state_t& m) override { lcm_.publish(channel::kJointState, &m); }
+  void publish(const exemplar::box_state_t& m) override { lcm_.publish(channel::kBoxState, &m); }
+  void publish(const exemplar::sim_truth_t& m) override { lcm_.publish(channel::kSimTruth, &m); }
+  void publish(const exemplar::sim_status_t& m) override { lcm_.publish(channel::kSimStatus, &m); }
 
-  // Waits up to timeout_us (0: just looks) for traffic and handles all of it.
-  // Returns true if a joint command arrived.
-  bool poll(int64_t timeout_us);
-  // The commands received since the last call, oldest first.
-  std::vector<exemplar::joint_command_t> take_commands();
-  int64_t rx_errors() const { return rx_errors_; }
+  bool poll(int64_t timeout_us) override;
+  std::vector<exemplar::joint_command_t> take_commands() override;
+  int64_t rx_errors() const override { return rx_errors_; }
+  std::string command_noun() const override { return "joint_command_t"; }
+  std::string command_source() const override { return std::string("on ") + channel::kJointCommand; }
   lcm::LCM& lcm() { return lcm_; }
 
  private:

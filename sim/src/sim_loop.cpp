@@ -24,7 +24,7 @@ constexpr int64_t kReminderUs = 5000000;  // "still waiting" on stderr this ofte
 
 }  // namespace
 
-SimLoop::SimLoop(SimWorld& world, StatePublisher& publisher, LcmTransport& transport, const LoopOptions& options,
+SimLoop::SimLoop(SimWorld& world, StatePublisher& publisher, Transport& transport, const LoopOptions& options,
                  std::ostream& log)
     : world_(world), publisher_(publisher), transport_(transport), options_(options), log_(log) {
   all_limp_ = static_cast<int32_t>((1u << world_.robot().dof()) - 1u);
@@ -35,7 +35,7 @@ void SimLoop::remind_if_waiting() {
   const int64_t now = now_us();
   if (now - last_reminder_us_ < kReminderUs) return;
   last_reminder_us_ = now;
-  log_ << "exemplar-sim: still waiting for the first joint_command_t on " << channel::kJointCommand << " ("
+  log_ << "exemplar-sim: still waiting for the first " << transport_.command_noun() << " " << transport_.command_source() << " ("
        << (now - waiting_since_us_) / 1000000 << " s)" << std::endl;
 }
 
@@ -47,6 +47,8 @@ void SimLoop::publish_status() {
             : state_ == State::Limp  ? exemplar::sim_status_t::STATE_LIMP
                                      : exemplar::sim_status_t::STATE_RUNNING;
   s.message = message_;
+  const std::string counters = transport_.counters();
+  if (!counters.empty()) s.message += "; " + counters;
   transport_.publish(s);
   last_status_us_ = now_us();
 }
@@ -86,10 +88,12 @@ void SimLoop::step(const Eigen::VectorXd& tau, bool limp) {
     brakes_on_ = false;
     log_ << "exemplar-sim: first torque command at step " << stats_.steps << ": brakes released" << std::endl;
   }
-  world_.step(tau);
+  Eigen::VectorXd applied = tau;
+  const int32_t drives_limp = transport_.drive_step(applied, limp);  // the drives' own say (CAN: watchdogs, faults)
+  world_.step(applied);
   ++stats_.steps;
   if (!limp) ++stats_.commanded_steps;
-  publisher_.publish(utime_base_, limp ? all_limp_ : 0);
+  publisher_.publish(utime_base_, (limp ? all_limp_ : 0) | drives_limp);
 }
 
 bool SimLoop::finished() const { return options_.duration > 0 && world_.time() >= options_.duration - 1e-9; }
@@ -101,7 +105,7 @@ LoopStats SimLoop::run(const std::atomic<bool>& stop) {
   utime_base_ = options_.lockstep ? 0 : wall_us();
   publisher_.publish(utime_base_, all_limp_);
   std::ostringstream m;
-  m << "waiting for the first joint_command_t (step 0) on " << channel::kJointCommand << "; joint_state_t step 0 again every "
+  m << "waiting for the first " << transport_.command_noun() << " (step 0) " << transport_.command_source() << "; state 0 again every "
     << options_.republish_us / 1000 << " ms (" << (options_.lockstep ? "lockstep" : "real time") << ")";
   set_state(State::Waiting, m.str());
   waiting_since_us_ = last_reminder_us_ = now_us();
@@ -133,7 +137,7 @@ void SimLoop::run_lockstep(const std::atomic<bool>& stop) {
     }
     const int64_t now = now_us();
     if (answer) {
-      if (state_ == State::Waiting) set_state(State::Running, "first joint_command_t received: running (lockstep)");
+      if (state_ == State::Waiting) set_state(State::Running, "first " + transport_.command_noun() + " received: running (lockstep)");
       else if (state_ == State::Limp) set_state(State::Running, "joint commands resumed at step " + std::to_string(k) + ": running (lockstep)");
       bool limp = false;
       const Eigen::VectorXd tau = torques(*answer, &limp);
@@ -147,7 +151,7 @@ void SimLoop::run_lockstep(const std::atomic<bool>& stop) {
     } else if (state_ == State::Running) {
       if (now >= published_at + options_.command_timeout_us) {
         ++stats_.limp_episodes;
-        set_state(State::Limp, "no joint_command_t for step " + std::to_string(k) + " within " +
+        set_state(State::Limp, "no " + transport_.command_noun() + " for step " + std::to_string(k) + " within " +
                                    std::to_string(options_.command_timeout_us / 1000) +
                                    " ms: robot limp (zero torque), simulating in real time until commands resume");
         next_tick = now;
@@ -183,7 +187,7 @@ void SimLoop::run_real_time(const std::atomic<bool>& stop) {
       if (have_command) {
         utime_base_ = wall_us() - std::llround(world_.time() * 1e6);
         next_tick = now;
-        set_state(State::Running, "first joint_command_t received: running (real time, 1 kHz)");
+        set_state(State::Running, "first " + transport_.command_noun() + " received: running (real time, 1 kHz)");
       } else if (now >= waiting_published_at + options_.republish_us) {
         publisher_.republish(wall_us());
         waiting_published_at = now;
@@ -193,7 +197,7 @@ void SimLoop::run_real_time(const std::atomic<bool>& stop) {
       const bool fresh = now - latest_at < options_.command_timeout_us;
       if (!fresh && state_ == State::Running) {
         ++stats_.limp_episodes;
-        set_state(State::Limp, "no joint_command_t within " + std::to_string(options_.command_timeout_us / 1000) +
+        set_state(State::Limp, "no " + transport_.command_noun() + " within " + std::to_string(options_.command_timeout_us / 1000) +
                                    " ms: robot limp (zero torque), simulating in real time until commands resume");
       } else if (fresh && state_ == State::Limp) {
         set_state(State::Running, "joint commands resumed at step " + std::to_string(world_.steps()) + ": running (real time)");

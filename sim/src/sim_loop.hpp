@@ -18,9 +18,9 @@
 // at every change of state and once a second.
 #pragma once
 
-#include "lcm_transport.hpp"
 #include "sim_world.hpp"
 #include "state_publisher.hpp"
+#include "transport.hpp"
 
 #include <atomic>
 #include <cstdint>
@@ -49,7 +49,7 @@ struct LoopStats {
 
 class SimLoop {
  public:
-  SimLoop(SimWorld& world, StatePublisher& publisher, LcmTransport& transport, const LoopOptions& options,
+  SimLoop(SimWorld& world, StatePublisher& publisher, Transport& transport, const LoopOptions& options,
           std::ostream& log);
   // Runs until `stop` is set or the duration is reached.
   LoopStats run(const std::atomic<bool>& stop);
@@ -68,7 +68,7 @@ class SimLoop {
 
   SimWorld& world_;
   StatePublisher& publisher_;
-  LcmTransport& transport_;
+  Transport& transport_;
   LoopOptions options_;
   std::ostream& log_;
   State state_ = State::Waiting;

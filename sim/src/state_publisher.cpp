@@ -7,7 +7,7 @@
 
 namespace exemplar::sim {
 
-StatePublisher::StatePublisher(const SimWorld& world, LcmTransport& transport, int truth_every,
+StatePublisher::StatePublisher(const SimWorld& world, Transport& transport, int truth_every,
                                std::unique_ptr<TruthLog> log)
     : world_(world), transport_(transport), truth_every_(truth_every > 0 ? truth_every : 1), log_(std::move(log)),
       encoders_(world.scenario().encoders), vision_(world.scenario().vision, world.scene(), world.scenario().seed) {}

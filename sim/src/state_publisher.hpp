@@ -6,7 +6,7 @@
 #pragma once
 
 #include "encoders.hpp"
-#include "lcm_transport.hpp"
+#include "transport.hpp"
 #include "sim_world.hpp"
 #include "truth_log.hpp"
 #include "vision.hpp"
@@ -17,7 +17,7 @@ namespace exemplar::sim {
 
 class StatePublisher {
  public:
-  StatePublisher(const SimWorld& world, LcmTransport& transport, int truth_every, std::unique_ptr<TruthLog> log);
+  StatePublisher(const SimWorld& world, Transport& transport, int truth_every, std::unique_ptr<TruthLog> log);
 
   // Publishes the world's current state (step world.steps()).
   void publish(int64_t utime_base, int32_t drive_flags);
@@ -28,7 +28,7 @@ class StatePublisher {
 
  private:
   const SimWorld& world_;
-  LcmTransport& transport_;
+  Transport& transport_;
   int truth_every_;
   std::unique_ptr<TruthLog> log_;
   Encoders encoders_;

@@ -7,4 +7,4 @@ target_link_libraries(exemplar-sim-tests PRIVATE exemplar_sim GTest::gtest_main)
 target_compile_definitions(exemplar-sim-tests PRIVATE EXEMPLAR_DATA="${CMAKE_SOURCE_DIR}/data"
   EXEMPLAR_SIM_SCENARIOS="${CMAKE_SOURCE_DIR}/sim/scenarios")
 include(GoogleTest)
-gtest_discover_tests(exemplar-sim-tests)
+gtest_discover_tests(exemplar-sim-tests TEST_PREFIX "sim.")
