@@ -21,9 +21,10 @@ set_target_properties(exemplar_fw_support PROPERTIES ARCHIVE_OUTPUT_DIRECTORY ${
 # The Linux port, less its main: shared by exemplar-fw and the benchmark.
 add_library(exemplar_fw_port STATIC
   port/linux/app.c port/linux/clock.c port/linux/files.c port/linux/lcm_transport.c
-  port/linux/loop_stats.c port/linux/options.c port/linux/run_lockstep.c port/linux/run_realtime.c)
+  port/linux/loop_stats.c port/linux/options.c port/linux/run_lockstep.c port/linux/run_realtime.c
+  port/linux/can_bus.c port/linux/can_transport.c)
 target_include_directories(exemplar_fw_port PUBLIC port/linux)
-target_link_libraries(exemplar_fw_port PUBLIC exemplar_fw_core exemplar_lcmtypes_c m)
+target_link_libraries(exemplar_fw_port PUBLIC exemplar_fw_core exemplar_lcmtypes_c exemplar_can_c m)
 target_compile_options(exemplar_fw_port PRIVATE ${EXEMPLAR_FW_C_FLAGS})
 target_compile_definitions(exemplar_fw_port PUBLIC _POSIX_C_SOURCE=200809L
   PRIVATE EXEMPLAR_FW_DEFAULT_URDF="${CMAKE_SOURCE_DIR}/data/robot/humanoid.urdf" EXEMPLAR_FW_ROBOT_JOINTS=17)
@@ -41,3 +42,9 @@ target_compile_definitions(exemplar-bench-fw PRIVATE EXEMPLAR_FW_DEFAULT_URDF="$
 # The core's unit tests (cmocka) and the nm check, registered with ctest.
 enable_testing()
 add_subdirectory(${CMAKE_SOURCE_DIR}/tests/firmware ${CMAKE_BINARY_DIR}/tests/firmware)
+
+# The 17 drives and the vision node in C, for the firmware's CAN tests on vcan
+# (tests/vcan/drive_emu.c; Python cannot keep 1 kHz lockstep under QEMU/TCG).
+add_executable(exemplar-can-drive-emu ${CMAKE_SOURCE_DIR}/tests/vcan/drive_emu.c)
+target_link_libraries(exemplar-can-drive-emu PRIVATE exemplar_can_c m)
+target_compile_options(exemplar-can-drive-emu PRIVATE -std=c99 -Wall -Wextra -Werror -pedantic -Wdouble-promotion)

@@ -29,8 +29,14 @@ def test_help(fw):
 
 
 def test_transports_and_usage_errors(fw):
-    r = run(fw, "--transport", "can")
-    assert r.returncode == 2 and "not built yet: issue 7" in r.stderr
+    # CAN: five interfaces; where they cannot be opened (no AF_CAN here, or no such
+    # interface) exit 1 with the reason; the transport itself runs in test_fw_can_vcan.py
+    r = run(fw, "--transport", "can", "--can-if", "vcan0,vcan1")
+    assert r.returncode == 1 and "--can-if needs 5 interface names" in r.stderr, r.stderr
+    r = run(fw, "--transport", "can", "--can-if", "nosuch0,nosuch1,nosuch2,nosuch3,nosuch4")
+    assert r.returncode == 1 and ("PF_CAN" in r.stderr or "no CAN interface 'nosuch0'" in r.stderr), r.stderr
+    r = run(fw, "--transport", "can", "--joints", "6")
+    assert r.returncode == 2 and "bus layout has 17 joints" in r.stderr
     r = run(fw)
     assert r.returncode == 2 and "--transport is required" in r.stderr
     r = run(fw, "--transport", "serial")

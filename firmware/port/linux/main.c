@@ -1,10 +1,12 @@
-/* exemplar-fw: the servo loop on Linux (options, robot identity, transport,
- * optional plan preload, then the real-time or lockstep loop until SIGINT/SIGTERM). */
+/* exemplar-fw: the servo loop on Linux (options, robot identity, transport:
+ * LCM or CAN FD, optional plan preload, then the real-time or lockstep loop
+ * until SIGINT/SIGTERM). */
 #include <signal.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "app.h"
+#include "can_transport.h"
 #include "clock.h"
 #include "files.h"
 #include "lcm_transport.h"
@@ -26,7 +28,7 @@ int main(int argc, char **argv)
     fw_robot_t robot;
     app_transport_t tx;
     struct sigaction sa;
-    int r, timing;
+    int r, timing, can;
     uint32_t identity;
 
     r = fw_parse_options(argc, argv, &opt);
@@ -47,20 +49,26 @@ int main(int argc, char **argv)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
 
-    if (lcm_transport_open(opt.lcm_url, &g_app, &tx) != 0) return 1;
+    can = !strcmp(opt.transport, "can");
     timing = opt.lockstep ? APP_TIMING_LOCKSTEP : APP_TIMING_TIMER;
+    memset(&tx, 0, sizeof tx);
     app_init(&g_app, &cfg, &tx, timing, opt.rate_hz);
+    if (can ? can_transport_open(opt.can_ifs, &g_app, &tx, opt.lockstep, opt.can_step_timeout_s) != 0
+            : lcm_transport_open(opt.lcm_url, &g_app, &tx) != 0)
+        return 1;
+    g_app.tx = tx;
     g_app.quiet = opt.quiet;
     g_app.stop = &g_stop;
     if (opt.plan_file && app_preload(&g_app, opt.plan_file) != 0) {
-        lcm_transport_close();
+        if (can) can_transport_close();
+        else lcm_transport_close();
         return 1;
     }
-    lcm_transport_subscribe();
+    if (!can) lcm_transport_subscribe();
     if (!opt.lockstep && opt.realtime && clock_try_realtime()) g_app.timing = APP_TIMING_TIMER_FIFO;
     if (!opt.quiet)
-        fprintf(stderr, "exemplar-fw: robot 0x%08x (%d joints), %s at %g Hz%s\n", robot.identity, opt.joints,
-                opt.lockstep ? "lockstep" : "timer", opt.rate_hz,
+        fprintf(stderr, "exemplar-fw: robot 0x%08x (%d joints), %s%s, %s at %g Hz%s\n", robot.identity, opt.joints,
+                can ? "CAN FD on " : "LCM", can ? opt.can_ifs : "", opt.lockstep ? "lockstep" : "timer", opt.rate_hz,
                 g_app.timing == APP_TIMING_TIMER_FIFO ? ", SCHED_FIFO" : "");
     app_publish_status(&g_app);
     r = opt.lockstep ? run_lockstep(&g_app, opt.rate_hz, opt.lockstep_timeout_s) : run_realtime(&g_app, opt.rate_hz);
@@ -69,6 +77,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "exemplar-fw: stopped after %lld cycles (%lld overruns), state %d, faults 0x%x\n",
                 (long long)g_app.fw.cycles, (long long)g_app.stats.overruns, (int)g_app.fw.state,
                 g_app.fw.fault_bits);
-    lcm_transport_close();
+    if (can) {
+        if (!opt.quiet) can_transport_report();
+        can_transport_close();
+    } else {
+        lcm_transport_close();
+    }
     return r;
 }

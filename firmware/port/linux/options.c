@@ -16,17 +16,24 @@ static void usage(FILE *f)
 {
     fprintf(f,
             "usage: exemplar-fw --transport lcm [--lcm-url URL] [--rate 1000] [--lockstep] [--plan FILE]\n"
+            "       exemplar-fw --transport can [--can-if IF0,IF1,IF2,IF3,IF4] [--rate 1000] [--lockstep] ...\n"
             "\n"
             "The Exemplar servo loop (Fig 11) on Linux: the portable C99 core with an LCM\n"
-            "transport, on its own absolute-time timer (SCHED_FIFO when allowed) or in\n"
-            "lockstep with a simulator. Channels and messages: lcmtypes/README.md; states,\n"
-            "faults, control law: firmware/README.md.\n"
+            "or a SocketCAN (CAN FD) transport, on its own absolute-time timer (SCHED_FIFO\n"
+            "when allowed) or in lockstep with a simulator. Channels and messages:\n"
+            "lcmtypes/README.md, can/README.md; states, faults, control law: firmware/README.md.\n"
             "\n"
-            "  --transport T        lcm (can: not built yet, issue 7)\n"
+            "  --transport T        lcm or can\n"
             "  --lcm-url URL        LCM provider URL (default: LCM's, or $LCM_DEFAULT_URL)\n"
+            "  --can-if LIST        the five CAN FD interfaces in the DBC's bus order (torso,\n"
+            "                       r_shoulder, r_forearm, l_shoulder, l_forearm)\n"
+            "                       (default vcan0,vcan1,vcan2,vcan3,vcan4)\n"
+            "  --can-step-timeout S can lockstep: a step whose FEEDBACK frames stay incomplete\n"
+            "                       this long runs without a joint state (default 0.05)\n"
             "  --rate HZ            control rate in Hz (default 1000)\n"
-            "  --lockstep           one control step per joint_state_t received, answered\n"
-            "                       with the joint_command_t of the same step\n"
+            "  --lockstep           one control step per joint_state_t received (can: per\n"
+            "                       complete set of FEEDBACK frames), answered with the\n"
+            "                       joint_command_t (can: SERVO frames) of the same step\n"
             "  --plan FILE          load this plan table at start (state LOADED)\n"
             "  --robot URDF         robot whose plans are accepted: identity = CRC-32 of the\n"
             "                       file (default %s)\n"
@@ -63,6 +70,8 @@ int fw_parse_options(int argc, char **argv, fw_options_t *o)
     o->joints = EXEMPLAR_FW_ROBOT_JOINTS;
     o->approach_s = 1.0;
     o->lockstep_timeout_s = 0.5;
+    o->can_ifs = "vcan0,vcan1,vcan2,vcan3,vcan4";
+    o->can_step_timeout_s = 0.05;
     o->realtime = 1;
     for (i = 1; i < argc; ++i) {
         const char *a = argv[i];
@@ -74,6 +83,11 @@ int fw_parse_options(int argc, char **argv, fw_options_t *o)
             o->transport = argv[++i];
         } else if (!strcmp(a, "--lcm-url") && next) {
             o->lcm_url = argv[++i];
+        } else if (!strcmp(a, "--can-if") && next) {
+            o->can_ifs = argv[++i];
+        } else if (!strcmp(a, "--can-step-timeout")) {
+            if (!number(a, next, 0.0001, 60.0, &o->can_step_timeout_s)) return 2;
+            ++i;
         } else if (!strcmp(a, "--rate")) {
             if (!number(a, next, 1.0, 20000.0, &o->rate_hz)) return 2;
             ++i;
@@ -103,15 +117,16 @@ int fw_parse_options(int argc, char **argv, fw_options_t *o)
         }
     }
     if (!o->transport) {
-        fprintf(stderr, "exemplar-fw: --transport is required (lcm; see --help)\n");
+        fprintf(stderr, "exemplar-fw: --transport is required (lcm or can; see --help)\n");
         return 2;
     }
-    if (!strcmp(o->transport, "can")) {
-        fprintf(stderr, "exemplar-fw: --transport can: not built yet: issue 7\n");
+    if (strcmp(o->transport, "lcm") != 0 && strcmp(o->transport, "can") != 0) {
+        fprintf(stderr, "exemplar-fw: unknown transport '%s' (lcm or can)\n", o->transport);
         return 2;
     }
-    if (strcmp(o->transport, "lcm") != 0) {
-        fprintf(stderr, "exemplar-fw: unknown transport '%s' (lcm; can arrives with issue 7)\n", o->transport);
+    if (!strcmp(o->transport, "can") && o->joints != EXEMPLAR_FW_ROBOT_JOINTS) {
+        fprintf(stderr, "exemplar-fw: --transport can: the bus layout has %d joints, not %d\n",
+                EXEMPLAR_FW_ROBOT_JOINTS, o->joints);
         return 2;
     }
     return -1;

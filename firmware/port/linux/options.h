@@ -3,8 +3,10 @@
 #define EXEMPLAR_FW_OPTIONS_H
 
 typedef struct {
-    const char *transport;      /* "lcm" (or "can": issue 7) */
+    const char *transport;      /* "lcm" or "can" */
     const char *lcm_url;        /* NULL: LCM's default */
+    const char *can_ifs;        /* --transport can: the five buses' interfaces, comma-separated */
+    double can_step_timeout_s;  /* can lockstep: an incomplete step runs without a joint state after this */
     double rate_hz;             /* control rate, 1000 */
     int lockstep;               /* one step per joint state received */
     const char *plan_file;      /* preload and LOAD this plan */
