@@ -14,11 +14,13 @@
  *       reports error_bits 0x2 from then until REQUEST CLEAR_ERRORS, and at step K
  *       frames of a bad length / unknown id (plus two the kernel filters drop).
  *       Exits 0 on SIGTERM/SIGINT or after N steps, 3 when no SERVO came for S s.
- *   echo [--q0 ...] [--seconds S]
+ *   echo [--q0 ...] [--seconds S] [--log FILE]
  *       real time: each SERVO frame is answered at once by its bus's FEEDBACKs
- *       with the same seq; BOX_STATE every 16 ms, HEARTBEATs every 10 ms.
+ *       with the same seq; BOX_STATE every 16 ms, HEARTBEATs every 10 ms; the
+ *       log has "t_us seq mode" per SERVO_TORSO frame.
  *   flood IF ID SECONDS
- *       frames of id ID (8 bytes) on IF as fast as the socket takes them. */
+ *       frames of id ID (8 bytes) on IF as fast as the socket takes them;
+ *       prints how many, and its start and end (CLOCK_MONOTONIC, us). */
 #define _GNU_SOURCE
 #include "exemplar_can_layout.h"
 
@@ -312,9 +314,11 @@ static int echo(int argc, char **argv)
     unsigned long answered = 0, k = 0;
     uint8_t hb = 0;
     int i, j;
+    FILE *log = NULL;
     for (i = 2; i < argc; ++i) {
         if (!strcmp(argv[i], "--q0") && i + 1 < argc) parse_q0(argv[++i]);
         else if (!strcmp(argv[i], "--seconds") && i + 1 < argc) seconds = atof(argv[++i]);
+        else if (!strcmp(argv[i], "--log") && i + 1 < argc) log = fopen(argv[++i], "w");
     }
     t_end = now_s() + seconds;
     next_box = next_hb = now_s();
@@ -340,6 +344,7 @@ static int echo(int argc, char **argv)
                 for (sl = 0; sl < exemplar_can_buses[r].joint_count; ++sl)
                     send_feedback(exemplar_can_buses[r].joints[sl], s, (long)(k++ / NB), &qr, &qdr);
                 answered++;
+                if (log && r == 0) fprintf(log, "%lld %d %d\n", (long long)(t * 1e6), s, bus_mode[0]);
             }
         }
         if (t >= next_box) {
@@ -352,6 +357,7 @@ static int echo(int argc, char **argv)
             next_hb += 0.010;
         }
     }
+    if (log) fclose(log);
     printf("echo: answered %lu SERVO frames, tx failures %lu\n", answered, tx_fail);
     return 0;
 }
@@ -359,7 +365,7 @@ static int echo(int argc, char **argv)
 static int flood(int argc, char **argv)
 {
     int s;
-    double t_end;
+    double t0, t_end;
     unsigned long sent = 0, full = 0;
     struct canfd_frame f;
     if (argc < 5) return 2;
@@ -368,14 +374,16 @@ static int flood(int argc, char **argv)
     f.can_id = (canid_t)strtoul(argv[3], NULL, 0);
     f.len = 8;
     f.flags = CANFD_BRS;
-    t_end = now_s() + atof(argv[4]);
+    t0 = now_s();
+    t_end = t0 + atof(argv[4]);
     while (!stop && now_s() < t_end) {
         f.data[0] = (uint8_t)sent;
         if (write(s, &f, CANFD_MTU) == (ssize_t)CANFD_MTU) sent++;
         else full++;
     }
-    printf("flood %s id 0x%03x: %lu frames in %s s (%.0f/s), %lu refused (queue full)\n", argv[2], f.can_id, sent,
-           argv[4], (double)sent / atof(argv[4]), full);
+    printf("flood %s id 0x%03x: %lu frames in %s s (%.0f/s), %lu refused (queue full); t0_us %lld t1_us %lld\n",
+           argv[2], f.can_id, sent, argv[4], (double)sent / atof(argv[4]), full, (long long)(t0 * 1e6),
+           (long long)(now_s() * 1e6));
     return 0;
 }
 

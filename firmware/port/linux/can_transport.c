@@ -13,8 +13,11 @@
  * core's 3rd stale cycle. The core's clock is the step count: step = the
  * first seq seen, then + (seq - previous seq) mod 256 per step; now = step x
  * period, and a BOX_STATE's capture time is that minus its capture_age.
- * Real time: the timer's cycle k sends SERVO seq k; the joint state is new in
- * a cycle when every drive's FEEDBACK came since the previous cycle.
+ * Real time: the timer's cycle k sends SERVO seq k; a new joint state is
+ * delivered to the mailbox once every drive has sent a FEEDBACK since the last
+ * one (each drive's latest sample: an answer a little late is used when it
+ * comes, not thrown away), so the joint state is stale in cycles where some
+ * drive has not answered yet, and a silent drive faults on the 3rd.
  *
  * Bad lengths and unknown commands of a filtered node are rx_errors; frames
  * the bus legitimately carries but this node ignores (VISION_HEARTBEAT,
@@ -46,7 +49,8 @@ typedef struct {
     int64_t step_timeout_ns;
     int timerfd;
     /* feedback of the cycle being assembled */
-    int have[EXEMPLAR_CAN_JOINT_COUNT];
+    int have[EXEMPLAR_CAN_JOINT_COUNT];  /* lockstep: of cur_seq; real time: since the last joint state */
+    int fresh[EXEMPLAR_CAN_JOINT_COUNT]; /* a FEEDBACK came this cycle */
     float q[EXEMPLAR_CAN_JOINT_COUNT], qd[EXEMPLAR_CAN_JOINT_COUNT], tau[EXEMPLAR_CAN_JOINT_COUNT];
     int64_t missing[EXEMPLAR_CAN_JOINT_COUNT]; /* cycles since the drive's last feedback */
     int cur_valid;
@@ -204,6 +208,7 @@ static void on_feedback(int j, const can_bus_frame_t *f)
     g.qd[j] = (float)exemplar_can_feedback_velocity_decode(m.velocity);
     g.tau[j] = (float)exemplar_can_feedback_torque_decode(m.torque);
     g.have[j] = 1;
+    g.fresh[j] = 1;
     if (m.limp) g.limp_frames++;
     drive_report(j, m.error != 0, "an error in its FEEDBACK");
 }
@@ -383,6 +388,7 @@ static int handle(void *ctx)
             js.tau[j] = g.tau[j];
         }
         app_on_joint_state(g.app, &js, clock_wall_us()); /* the mailbox: the timer runs the step */
+        for (j = 0; j < NJ; ++j) g.have[j] = 0;
     }
     return 0;
 }
@@ -446,9 +452,10 @@ static void send_command(void *ctx, int64_t utime_us, int64_t sequence, const fw
         if (n > 0) (void)can_bus_send(&g.bus, bus, b->servo_frame_id, d, (uint8_t)n);
     }
     for (j = 0; j < NJ; ++j) {
-        g.missing[j] = g.have[j] ? 0 : g.missing[j] + 1;
+        g.missing[j] = g.fresh[j] ? 0 : g.missing[j] + 1;
         if (worst < 0 || g.missing[j] > g.missing[worst]) worst = j;
-        g.have[j] = 0;
+        g.fresh[j] = 0;
+        if (g.lockstep) g.have[j] = 0;
     }
     g.cur_valid = 0;
     if ((g.app->fw.fault_bits & FW_FAULT_JOINT_STALE) && g.fault_node == 0 && worst >= 0 && g.missing[worst] > 0)
