@@ -32,6 +32,7 @@ bench: build
 	@$(BUILD)/bin/exemplar-bench-fw
 	@$(BUILD)/bin/exemplar-bench-sim
 	@$(PY) -m exemplar.can_bench
+	@$(PY) -m exemplar.can_fw_bench
 
 clean:
 	rm -rf $(BUILD) out

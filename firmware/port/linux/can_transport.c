@@ -37,7 +37,7 @@
 #define NJ ((int)EXEMPLAR_CAN_JOINT_COUNT)
 #define RX_FRAMES_PER_BUS 256   /* per drain pass: a flood cannot hold the loop */
 #define HEARTBEAT_NS 10000000
-#define HIST_US 2048            /* per-cycle handling time histogram, 1 us bins */
+#define HIST_US 16384           /* per-cycle handling time histogram, 1 us bins */
 
 enum { ACK_ALWAYS, ACK_DATA };
 
