@@ -221,7 +221,10 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.15"/>
-      <inertia ixx="5.4e-05" ixy="0" ixz="0" iyy="5.4e-05" iyz="0" izz="5.4e-05"/>
+      <!-- izz includes the wrist-yaw drive's reflected rotor inertia (armature, 2 g m^2): without it the
+           joint's effective inertia is the hand's spin alone (0.41 g m^2) and a 1 kHz PD with kd 0.4
+           sits at h kd / I = 0.98 of the sampled-damping limit 2, which rang in closed loop. -->
+      <inertia ixx="5.4e-05" ixy="0" ixz="0" iyy="5.4e-05" iyz="0" izz="2.054e-03"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -363,7 +366,10 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.15"/>
-      <inertia ixx="5.4e-05" ixy="0" ixz="0" iyy="5.4e-05" iyz="0" izz="5.4e-05"/>
+      <!-- izz includes the wrist-yaw drive's reflected rotor inertia (armature, 2 g m^2): without it the
+           joint's effective inertia is the hand's spin alone (0.41 g m^2) and a 1 kHz PD with kd 0.4
+           sits at h kd / I = 0.98 of the sampled-damping limit 2, which rang in closed loop. -->
+      <inertia ixx="5.4e-05" ixy="0" ixz="0" iyy="5.4e-05" iyz="0" izz="2.054e-03"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>

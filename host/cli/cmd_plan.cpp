@@ -102,6 +102,12 @@ Runner add_plan_command(CLI::App& app) {
   cmd->add_option("--preload", a->options.preload, "Least normal force of every active hand, N (default 0)")
       ->check(CLI::Range(0.0, 100.0));
   cmd->add_flag("--arm-clearance", a->options.arm_clearance, "IK keeps the arms 1 cm out of the box (experimental)");
+  cmd->add_flag("--quasistatic{false}", a->options.box_dynamics,
+                "Forces only hold the box (Sec 3.4), without its inertia along the retimed motion");
+  cmd->add_flag("--rolling-hands{false}", a->options.carry_hands,
+                "IK leaves the active hands' orientation free (their spheres roll on the box)");
+  cmd->add_option("--carry-weight", a->options.carry_weight,
+                  "IK weight on an active hand turning with the box (rad^-2)")->check(CLI::Range(0.0, 1e4))->capture_default_str();
   return [cmd, a]() { return *cmd ? run_plan(*a) : -1; };
 }
 

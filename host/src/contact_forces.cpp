@@ -121,9 +121,13 @@ ForceSolution solve_contact_forces(const ForceProblem& pb) {
     lp.lower(2 * static_cast<Eigen::Index>(k)) = pb.min_normal / W;
   }
   add_contact(static_cast<Eigen::Index>(active.size()), Vec2(0, 1), Vec2::Zero(), pb.mu_ground);
-  // Weight (0, -1) at the COM, moved to the right-hand side.
+  // Weight (0, -1) at the COM, moved to the right-hand side, plus the inertial
+  // wrench (zero when quasistatic): sum F = m a_com - m g, sum r x F = I_p alpha - r_c x m g.
   const Vec2 rc = rotate(obj.com - obj.pivot(), pb.rotation);
-  lp.e = Eigen::Vector3d(0, 1, -cross2(rc, Vec2(0, -1)));
+  const Vec2 a_com = pb.alpha * Vec2(-rc.y(), rc.x()) - pb.omega * pb.omega * rc;
+  const double i_pivot = pb.inertia + pb.mass * rc.squaredNorm();
+  lp.e = Eigen::Vector3d(pb.mass * a_com.x() / W, 1 + pb.mass * a_com.y() / W,
+                         i_pivot * pb.alpha / W - cross2(rc, Vec2(0, -1)));
 
   Data data{&lp};
   std::vector<double> x(static_cast<size_t>(n), 0.0);
@@ -184,8 +188,27 @@ ForceSolution solve_contact_forces(const ForceProblem& pb) {
     fsum += sol.hand_force[h];
     tau += cross2(rotate(pb.hands[h].point - obj.pivot(), pb.rotation), sol.hand_force[h]);
   }
+  fsum -= pb.mass * a_com;
+  tau -= i_pivot * pb.alpha;
   sol.residual = std::max(fsum.cwiseAbs().maxCoeff(), std::abs(tau));
   return sol;
+}
+
+}  // namespace exemplar
+
+namespace exemplar {
+
+double planar_inertia(const Object& o, double mass) {
+  // Second moments of the polygon about its COM (shoelace sums), scaled to the mass.
+  double area = 0, j = 0;
+  const size_t n = o.vertices.size();
+  for (size_t i = 0; i < n; ++i) {
+    const Vec2 p = o.vertices[i] - o.com, q = o.vertices[(i + 1) % n] - o.com;
+    const double c = cross2(p, q);
+    area += 0.5 * c;
+    j += c * (p.squaredNorm() + p.dot(q) + q.squaredNorm()) / 12.0;
+  }
+  return mass * j / area;
 }
 
 }  // namespace exemplar

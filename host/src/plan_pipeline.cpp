@@ -5,6 +5,8 @@
 #include "exemplar/arm_ik.hpp"
 #include "geometry.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -35,6 +37,11 @@ void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, do
     fp.mu_hand = mu;
     fp.mu_ground = mu_ground;
     fp.min_normal = preload;
+    if (!tr.theta_ddot.empty()) {
+      fp.omega = tr.theta_dot[k];
+      fp.alpha = tr.theta_ddot[k];
+      fp.inertia = tr.inertia;
+    }
     for (size_t c = 0; c < tr.points.size(); ++c) fp.hands.push_back({tr.points[c], tr.normals[c], tr.active[k][c]});
     try {
       tr.forces.push_back(solve_contact_forces(fp));
@@ -54,6 +61,26 @@ void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, do
 }
 
 bool is_active(const DemoContact& c, double t) { return t >= c.t_on && t <= c.t_off; }
+
+// The box's world rotation after turning by theta about the pivot: the planar
+// rotation by theta expressed in the scene's (plane_x, plane_y, axis) frame.
+Eigen::Matrix3d tumble_frame(const Scene& scene) {
+  Eigen::Matrix3d P;
+  P.col(0) = scene.dir_to_world(Vec2(1, 0)).normalized();
+  P.col(1) = scene.dir_to_world(Vec2(0, 1)).normalized();
+  P.col(2) = P.col(0).cross(P.col(1));
+  return P;
+}
+
+// The world axis about which a CCW planar turn is a right-handed rotation.
+Eigen::Vector3d box_world_axis(const Scene& scene) { return tumble_frame(scene).col(2); }
+
+Eigen::Matrix3d box_world_rotation(const Scene& scene, double theta) {
+  const Eigen::Matrix3d P = tumble_frame(scene);
+  Eigen::Matrix3d Rz = Eigen::Matrix3d::Identity();
+  Rz.topLeftCorner<2, 2>() << std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta);
+  return P * Rz * P.transpose();
+}
 
 // Stand-off of an inactive hand: 0 in its active window, rising to `clearance`
 // within `approach` seconds of it along a quintic (C2: no acceleration step
@@ -92,14 +119,18 @@ Eigen::MatrixXd differentiate(const Eigen::MatrixXd& x, double dt) {
 }
 
 // Low-gain joint PD (Fig 11) by joint group.
+// Joint PD gains of the plan table (N m/rad, N m s/rad). Tuned in closed loop
+// (python -m exemplar.run, box-30x52): at half these (the first cut) the hands
+// lagged their plan by up to 14 mm mid-tumble and slid 1.8 cm; the waist, which
+// both arms share, is stiffest so one hand's force does not move the other.
+// Wrist damping 0.8 over the wrist yaw's 2.4 g m^2 (hand spin + the drive's
+// reflected rotor inertia, data/robot/humanoid.urdf) is h kd / I = 0.33 of the
+// 1 kHz sampled-damping limit of 2.
 std::pair<float, float> joint_gains(const std::string& name) {
-  if (name.find("waist") != std::string::npos) return {200.0f, 20.0f};
-  if (name.find("shoulder") != std::string::npos) return {100.0f, 8.0f};
-  if (name.find("elbow") != std::string::npos) return {60.0f, 5.0f};
-  // Wrists: the wrist yaw turns only the hand sphere (0.41 g m^2), so at 1 kHz a
-  // damping of 0.8 sits at 1.95 of the discrete stability limit of 2 and rings
-  // at its torque limit in the simulator; 0.4 keeps a 2x margin (sim/README.md).
-  return {10.0f, 0.4f};
+  if (name.find("waist") != std::string::npos) return {800.0f, 60.0f};
+  if (name.find("shoulder") != std::string::npos) return {200.0f, 16.0f};
+  if (name.find("elbow") != std::string::npos) return {120.0f, 10.0f};
+  return {20.0f, 0.8f};
 }
 
 // The demonstrator's joints resampled at the plan times, in the robot's order.
@@ -208,6 +239,13 @@ Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel
   } catch (const PlanError& e) {
     throw InputError("trajectory", std::string("the demonstration itself is not in equilibrium: ") + e.what());
   }
+  if (opt.box_dynamics) {
+    // Rates from the retiming; accelerations by central differences on the grid.
+    tg.theta_dot = plan.theta_dot;
+    tg.theta_ddot.assign(n, 0.0);
+    for (size_t k = 1; k + 1 < n; ++k) tg.theta_ddot[k] = (tg.theta_dot[k + 1] - tg.theta_dot[k - 1]) / (2 * dt);
+    tg.inertia = planar_inertia(*tg.object, tg.mass);
+  }
   solve_track(tg, opt.mu_factor * mu_hand, mu_ground, g, opt.preload);
   stage("forces");
 
@@ -221,15 +259,19 @@ Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel
       const Vec2 outward = -rotate(tg.normals[c], tg.theta[k]);
       const double off = radius + standoff(demo.contacts[c], tg.t[k], opt);
       const Eigen::Vector3d p = scene.to_world(rel + off * outward, demo.contacts[c].lateral * depth_scale);
-      if (plan.hand_of[c] == 0) { targets[k].right = p; targets[k].right_active = true; }
-      else { targets[k].left = p; targets[k].left_active = true; }
+      const bool carried = opt.carry_hands && is_active(demo.contacts[c], tg.t[k]);
+      if (plan.hand_of[c] == 0) { targets[k].right = p; targets[k].right_active = true; targets[k].right_carried = carried; }
+      else { targets[k].left = p; targets[k].left_active = true; targets[k].left_carried = carried; }
     }
+    targets[k].box_rotation = box_world_rotation(scene, tg.theta[k]);
+    targets[k].box_axis = box_world_axis(scene);
     // The box at this sample, for the arms to keep out of.
     if (opt.arm_clearance) targets[k].obstacle = box_obstacle(*tg.object, target.object.depth, tg.theta[k], scene);
   }
   const Eigen::VectorXd home = scene.home_pose(robot);
   IkOptions ik_options;
   ik_options.posture = home;
+  ik_options.w_carry = opt.carry_weight;
   // Keeping the arms clear of the box (the obstacles above) leans on the
   // waist: at the default factor its yaw reaches the soft limit zone (0.53 rad
   // mid-tumble on box-30x52) and can no longer follow a demonstrator's waist.
@@ -309,8 +351,11 @@ Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel
   }
   // Box servo (Fig 11): a torsional spring of one "weight torque" per radian.
   const double weight_torque = tg.mass * g * tg.object->ell;
-  table.box_kp = static_cast<float>(weight_torque);
-  table.box_kd = static_cast<float>(0.2 * weight_torque);
+  // Box servo: 3 m g l per rad (the fallen box's gravity stiffness is -m g l
+  // at the critical point, so the servo must exceed it), damping 0.2 s of it.
+  // At 1 m g l (the first cut) the box ran 1-3 deg off the plan in closed loop.
+  table.box_kp = static_cast<float>(3.0 * weight_torque);
+  table.box_kd = static_cast<float>(0.6 * weight_torque);
   table.channels = standard_layout(robot.dof());
   table.samples.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(table.channels.size()));
   for (size_t c = 0; c < table.channels.size(); ++c) {

@@ -143,6 +143,9 @@ double region_length(const Object& o, const std::vector<Interval>& intervals) {
   return len;
 }
 
+// Fraction of an interval's length at each end that Select::Nearest avoids.
+constexpr double kInsideMargin = 0.25;
+
 RegionResult RegionPlanner::regions(Select select) const {
   const Problem& pb = problem_;
   RegionResult out;
@@ -172,7 +175,13 @@ RegionResult RegionPlanner::regions(Select select) const {
       for (const Interval& iv : r.intervals) {
         const Vec2 a = pb.target.point_on_edge(iv.edge, iv.u0), b = pb.target.point_on_edge(iv.edge, iv.u1);
         const Vec2 ab = b - a;
-        const double t = ab.squaredNorm() > 0 ? std::clamp((r.mapped_example - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+        // Kept out of the interval's outer quarters: an end of a region is
+        // where beta is only the quality asked for (often a vertex of the
+        // target, where a hand would roll off). Measured on prism-pentagon:
+        // the unclamped nearest points were both at vertices (u = 1 and u = 0).
+        const double t = ab.squaredNorm() > 0
+                             ? std::clamp((r.mapped_example - a).dot(ab) / ab.squaredNorm(), kInsideMargin, 1.0 - kInsideMargin)
+                             : 0.0;
         const Vec2 q = a + t * ab;
         const double dist = (q - r.mapped_example).norm();
         if (dist < best) {

@@ -75,13 +75,15 @@ class Reference:
             i, a = (self.n - 1, 0.0) if r >= self.n - 1 else (r, (t_ns - r * self.period) / self.period)
         return {k: (v[i] if a == 0 else v[i] + a * (v[i + 1] - v[i])).astype(float) for k, v in self.ch.items()}
 
-    def scale(self, sp, box_kp, box_kd):
+    def scale(self, sp, box_kp, box_kd, run_start_ns):
+        # the servo compares the vision sample with the plan at its capture time
+        at_capture = self.running(self.capture - run_start_ns)
         f = sp["hand_force"]
         F = np.linalg.norm(f[:3]) + np.linalg.norm(f[3:])
         R = sum(max(r, 0.0) for r in sp["force_torque_ratio"])
         inv = R / F if F > self.fmin else 0.0
         u = min(1.0, max(-1.0, float(sp["box_torque"]) * inv))
-        tau_servo = box_kp * (sp["box_theta"] - self.theta) + box_kd * (sp["box_thetad"] - self.thetad)
+        tau_servo = box_kp * (at_capture["box_theta"] - self.theta) + box_kd * (at_capture["box_thetad"] - self.thetad)
         return min(self.smax, max(self.smin, 1 + u * inv * tau_servo)), tau_servo
 
     def armed(self, since_ns, q_start):
@@ -195,7 +197,7 @@ def test_lockstep_torques_match_the_reference_controller(ns, plan, plan_file):
                 scale, tau_servo = 1.0, 0.0
             else:
                 sp = ref.running((k - k_run) * MS)
-                scale, tau_servo = ref.scale(sp, plan.box_kp, plan.box_kd)
+                scale, tau_servo = ref.scale(sp, plan.box_kp, plan.box_kd, k_run * MS)
             wq, wqd = wiggle(k, J)
             q, qd = (rest, f32(np.zeros(J))) if (phase == "armed" and k == k_arm) else (f32(sp["q"] + wq),
                                                                                          f32(sp["qd"] + wqd))
@@ -320,7 +322,7 @@ def test_faults_put_the_loop_in_safe_mode(ns, plan, plan_file, defect, bit):
                 qd[2] = -1.6 * plan.velocity[2]
             else:
                 link.command("set_gains", joint_gain_scale=4.0)
-                q[1] = q[1] - f32(0.3)  # 4 * 200 N m/rad * 0.3 rad = 240 N m > 150 N m
+                q[1] = q[1] - f32(0.3)  # 4 * 800 N m/rad * 0.3 rad = 960 N m > 150 N m
         cmd = peer.step(k, q, qd)
         assert cmd.mode == (TORQUE if k < 50 else SAFE), f"step {k}: mode {cmd.mode}"
         assert all(abs(t) <= e + 1e-6 for t, e in zip(cmd.torque[:J], plan.effort))

@@ -99,6 +99,9 @@ def run(args) -> int:
         log(f"uploading the plan ({len(plan_bytes)} bytes) over LCM")
         link.upload(plan_bytes)
         link.command("load")
+        if args.box_kp >= 0 or args.box_kd >= 0 or args.joint_gain_scale >= 0:
+            link.command("set_gains", box_kp=args.box_kp, box_kd=args.box_kd, joint_gain_scale=args.joint_gain_scale)
+            log(f"gains: box kp {args.box_kp}, kd {args.box_kd}, joint gain scale {args.joint_gain_scale} (< 0: the plan's)")
         sim_args = [str(BIN / "exemplar-sim"), "--lcm-url", LCM_URL, "--plan", str(out / "plan.bin"),
                     "--target", str(args.target), "--brakes"] + ([] if args.realtime else ["--lockstep"])
         if args.scenario:
@@ -196,6 +199,9 @@ def main(argv=None) -> int:
     ap.add_argument("--settle", type=float, default=1.0, help="s to wait after the plan before judging (>= 1)")
     ap.add_argument("--beta", type=float, default=0.5, help="the plan's quality parameter (force bound 1/beta)")
     ap.add_argument("--timeout", type=float, default=30.0, help="s to wait for each part before giving up")
+    ap.add_argument("--box-kp", type=float, default=-1.0, help="box servo kp override, N m/rad (< 0: the plan's)")
+    ap.add_argument("--box-kd", type=float, default=-1.0, help="box servo kd override, N m s/rad (< 0: the plan's)")
+    ap.add_argument("--joint-gain-scale", type=float, default=-1.0, help="multiplies the plan's joint gains (< 0: 1)")
     ap.add_argument("--plan-arg", action="append", help="extra argument passed to exemplar-plan plan")
     args = ap.parse_args(argv)
     try:

@@ -160,8 +160,22 @@ void fw_step(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out)
                 sp.box_thetad = 0.0f;
                 fw->plan_time = (float)end * 1e-9f;
             }
-            bs = fw_box_servo(&sp, fw->box.theta, fw->box.thetad, fw_box_kp(fw), fw_box_kd(fw), fw->cfg.scale_min,
-                              fw->cfg.scale_max);
+            {
+                /* The vision sample is compared with the plan at its capture
+                 * time, not now: 20 ms of latency and a 60 Hz sample hold at
+                 * 1 rad/s read as a 1.3-1.8 deg error the box does not have,
+                 * and at the critical point (where 1/|box_torque| is largest)
+                 * that drove the force scale to 0 for 90 ms in closed loop. */
+                fw_setpoint_t at_capture = sp;
+                const int64_t run_t0 = fw->state == FW_STATE_RUNNING ? fw->state_t0_ns : fw->state_t0_ns - end;
+                const int64_t t_capture = fw->box.capture_ns - run_t0;
+                fw_setpoint_t ref;
+                fw_plan_sample(&fw->plan, t_capture < end ? t_capture : end, &ref);
+                at_capture.box_theta = ref.box_theta;
+                at_capture.box_thetad = t_capture < end ? ref.box_thetad : 0.0f;
+                bs = fw_box_servo(&at_capture, fw->box.theta, fw->box.thetad, fw_box_kp(fw), fw_box_kd(fw),
+                                  fw->cfg.scale_min, fw->cfg.scale_max);
+            }
         }
         fw_joint_control(&fw->plan, &sp, fw->joint.q, fw->joint.qd, fw->gain_scale, bs.scale, &jo);
         if (jo.over_limit) faults |= FW_FAULT_TORQUE_LIMIT;

@@ -22,6 +22,14 @@ struct HandTargets {
   // frame. Every arm capsule (RobotModel::arm_capsules, not the hand spheres)
   // keeps IkOptions::arm_clearance outside it. Empty: no obstacle.
   std::vector<Eigen::Vector4d> obstacle;
+  // Hands carried by the box: from its first carried sample on, such a hand
+  // turns about the tumble axis `box_axis` (world, unit) as the box does, so
+  // its sphere does not roll on the surface in the tumble plane (rolling moves
+  // the contact point as slipping would). `box_rotation` is the box's world
+  // rotation at this sample; the turn is a soft target (IkOptions::w_carry).
+  bool right_carried = false, left_carried = false;
+  Eigen::Vector3d box_axis = Eigen::Vector3d::UnitX();
+  Eigen::Matrix3d box_rotation = Eigen::Matrix3d::Identity();
 };
 
 struct IkOptions {
@@ -37,6 +45,7 @@ struct IkOptions {
   int max_evaluations = 300;    // per sample and attempt
   double arm_clearance = 0.01;  // m kept between every arm capsule and the sample's obstacle
   int capsule_points = 5;       // points checked along each capsule's axis (ends included)
+  double w_carry = 20.0;        // phi^2 (rad^2) for a carried hand's turn error about the tumble axis (HandTargets)
   Eigen::VectorXd posture;      // reference when no trajectory is given; empty: robot.home()
 };
 

@@ -27,7 +27,17 @@ struct ForceProblem {
   double mu_hand = 0.4;     // the conservative coefficient the plan uses
   double mu_ground = 6.0;
   double min_normal = 0.0;  // N: every active hand presses at least this much (keeps it in touch)
+  // Box dynamics (all zero: quasistatic, the paper's Sec 3.4). With them the
+  // forces also supply the rotation's inertial wrench about the fixed pivot:
+  // m a_com (a_com = alpha x r_c - omega^2 r_c) and I_pivot alpha.
+  double omega = 0.0;       // rad/s, rotation rate
+  double alpha = 0.0;       // rad/s^2, rotation acceleration
+  double inertia = 0.0;     // kg m^2 about the COM, tumble axis
 };
+
+// Uniform-density planar moment of inertia about the COM (kg m^2 about the
+// tumble axis) of a prism of `mass` with cross-section `object`.
+double planar_inertia(const Object& object, double mass);
 
 // All vectors in the world planar frame (origin at the pivot, x right, y up).
 struct ForceSolution {

@@ -33,6 +33,16 @@ struct PlanOptions {
   // which some process tests' assumptions do not survive yet (see host/README.md).
   bool arm_clearance = false;
   double preload = 0.0;         // N: least normal force of every active hand in the plan (0: the pure optimum)
+  // The plan's forces also accelerate the box along the retimed motion (its
+  // inertia about the pivot), not only hold it (the paper's quasistatic
+  // Sec 3.4). Measured in closed loop on box-30x52: quasistatic forces leave the
+  // box 1.2 deg behind before the critical point and 3.3 deg ahead at the end.
+  bool box_dynamics = true;
+  // Active hands turn with the box (IkOptions::w_carry) instead of rolling on
+  // it. Measured in closed loop on box-30x52: without it the press hand's
+  // sphere rolled 45 mm along the top face over the tumble.
+  bool carry_hands = true;
+  double carry_weight = 20.0;   // IkOptions::w_carry
 };
 
 // A plan that cannot be made: `check` names what failed ("ground role",
@@ -52,6 +62,8 @@ struct ForceTrack {
   const Object* object = nullptr;
   double mass = 0;
   std::vector<double> t, theta;              // s, rad
+  std::vector<double> theta_dot, theta_ddot; // rad/s, rad/s^2 (empty: quasistatic forces)
+  double inertia = 0;                        // kg m^2 about the COM (tumble axis)
   std::vector<Vec2> points, normals;         // per contact, object frame
   std::vector<std::vector<bool>> active;     // [sample][contact]
   std::vector<ForceSolution> forces;         // per sample
