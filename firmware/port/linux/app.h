@@ -2,7 +2,7 @@
  * static plan buffers, the mailbox of the latest sensor messages, and what is
  * published when (commands every step, telemetry decimated to 100 Hz, status
  * at 10 Hz and at once on a command, an upload result, a state or fault
- * change). The transport (LCM now, CAN with issue 7) sits behind app_transport_t. */
+ * change). The transport (LCM, or CAN: can_transport.c) sits behind app_transport_t. */
 #ifndef EXEMPLAR_FW_APP_H
 #define EXEMPLAR_FW_APP_H
 
