@@ -1,6 +1,6 @@
 # sim/: the ODE humanoid simulator (issue 5) that stands in for the robot:
 #   exemplar_sim        library: URDF -> ODE model, box and table, contacts,
-#                       sensors, LCM transport, lockstep / real-time loop
+#                       sensors, LCM and CAN transports, lockstep / real-time loop
 #   exemplar-sim        the simulator process (cli/main.cpp)
 #   exemplar-bench-sim  steps per second, full humanoid and box in contact
 # and its GoogleTest suite in tests/sim (registered with ctest from here, so the
@@ -16,7 +16,7 @@ file(GLOB EXEMPLAR_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src
 add_library(exemplar_sim STATIC ${EXEMPLAR_SIM_SOURCES})
 target_include_directories(exemplar_sim PUBLIC src)
 target_include_directories(exemplar_sim SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(exemplar_sim PUBLIC exemplar_host exemplar_lcmtypes_cpp PkgConfig::ODE
+target_link_libraries(exemplar_sim PUBLIC exemplar_host exemplar_lcmtypes_cpp exemplar_can_c PkgConfig::ODE
   Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE ${urdfdom_LIBRARIES})
 target_compile_options(exemplar_sim PRIVATE -Wall -Wextra -Wpedantic -Werror)
 

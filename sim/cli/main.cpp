@@ -1,7 +1,9 @@
-// exemplar-sim: load the inputs, build the world, open LCM and run the loop
-// until the duration or a signal; a summary line on stderr at the end.
+// exemplar-sim: load the inputs, build the world, open the transport (LCM, or
+// SocketCAN with truth and status on LCM) and run the loop until the duration
+// or a signal; a summary line on stderr at the end.
 #include "sim_options.hpp"
 
+#include "can_transport.hpp"
 #include "lcm_transport.hpp"
 #include "contacts.hpp"
 #include "prism_colliders.hpp"
@@ -28,7 +30,15 @@ int main(int argc, char** argv) {
   try {
     const SimInputs in = load_inputs(opt.paths);
     SimWorld world(in.robot, in.q0, in.scene, in.target, in.scenario, opt.world);
-    LcmTransport transport(opt.lcm_url);
+    std::unique_ptr<Transport> transport_owner;
+    if (opt.transport == "can") {
+      CanOptions can = opt.can;
+      can.step_s = opt.world.step;
+      transport_owner = std::make_unique<CanTransport>(can, opt.lcm_url, std::cerr);
+    } else {
+      transport_owner = std::make_unique<LcmTransport>(opt.lcm_url);
+    }
+    Transport& transport = *transport_owner;
     std::unique_ptr<TruthLog> log;
     if (!opt.log_truth.empty()) log = std::make_unique<TruthLog>(opt.log_truth);
     StatePublisher publisher(world, transport, opt.truth_every, std::move(log));
@@ -59,6 +69,7 @@ int main(int argc, char** argv) {
                  s.wall_seconds > 0 ? static_cast<double>(s.steps) / s.wall_seconds : 0.0,
                  static_cast<long long>(s.limp_episodes), static_cast<long long>(s.stale_commands),
                  static_cast<long long>(s.bad_commands), static_cast<long long>(transport.rx_errors()));
+    if (!transport.counters().empty()) std::fprintf(stderr, "exemplar-sim: %s\n", transport.counters().c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "exemplar-sim: error: %s\n", e.what());

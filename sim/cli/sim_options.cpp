@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdlib>
+#include <stdexcept>
 #include <iostream>
 
 namespace exemplar::sim {
@@ -18,7 +19,9 @@ SimOptions parse_sim_options(int argc, char** argv) {
       "exemplar-sim: the ODE humanoid that stands in for the robot. Publishes joint_state_t, box_state_t\n"
       "(vision), sim_truth_t and sim_status_t, takes joint_command_t torques (channels: lcmtypes/README.md).\n"
       "It holds at step 0 until the first command (joint state 0 again every 50 ms), goes limp with a\n"
-      "message if commands stop for 100 ms, and resumes when they return. See sim/README.md.",
+      "message if commands stop for 100 ms, and resumes when they return. With --transport can it plays\n"
+      "the 17 joint drives and the vision node on SocketCAN instead (can/README.md; truth and status stay\n"
+      "on LCM). See sim/README.md.",
       "exemplar-sim"};
   app.add_flag("--lockstep", o.loop.lockstep,
                "one physics step per joint_command_t answering the step just published (deterministic, as fast as "
@@ -41,6 +44,24 @@ SimOptions parse_sim_options(int argc, char** argv) {
   app.add_flag("--brakes", o.loop.brakes,
                "start with every joint's holding brake on (the drives are off); the first TORQUE or SAFE command "
                "releases them, so a robot that waits in LIMP before it is armed does not sag");
+  app.add_option("--transport", o.transport,
+                 "lcm: joint_state_t/box_state_t out, joint_command_t in, over LCM; can: the joint drives (FEEDBACK, "
+                 "HEARTBEAT, SERVO_<BUS> in) and the vision node (BOX_STATE) on SocketCAN, truth and status on LCM")
+      ->check(CLI::IsMember({"lcm", "can"}))->capture_default_str();
+  std::string can_if = "vcan0,vcan1,vcan2,vcan3,vcan4";
+  app.add_option("--can-if", can_if, "--transport can: the five interfaces, in bus order (torso, r_shoulder, r_forearm, "
+                                     "l_shoulder, l_forearm), comma-separated")->capture_default_str();
+  std::vector<std::string> faults;
+  app.add_option("--can-fault", faults,
+                 "--transport can, repeatable; times in simulated s: drive_silent:NODE@T[+D] (drive NODE sends nothing "
+                 "and drives nothing from T, for D s or for good), drive_error:NODE:BIT@T (latches error bit BIT: "
+                 "heartbeat ERROR, FEEDBACK error, no torque until REQUEST CLEAR_ERRORS), bad_frames[:N]@T (on every "
+                 "bus, for N steps from T: a FEEDBACK of 5 bytes and an unknown id node<<5|0x1F)");
+  int64_t grace_ms = o.can.bus_grace_us / 1000;
+  app.add_option("--can-bus-grace-ms", grace_ms,
+                 "--transport can --lockstep: when some but not all five SERVO frames of a step came, wait this long "
+                 "for the rest, then step without them (their drives hold their torque; 5 such steps trip their watchdog)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
   int64_t timeout_ms = o.loop.command_timeout_us / 1000;
   app.add_option("--command-timeout-ms", timeout_ms, "no joint command this long: limp, with a message")
       ->check(CLI::PositiveNumber)->capture_default_str();
@@ -50,6 +71,25 @@ SimOptions parse_sim_options(int argc, char** argv) {
     std::exit(app.exit(e) == 0 ? 0 : 2);
   }
   o.loop.command_timeout_us = timeout_ms * 1000;
+  o.can.lockstep = o.loop.lockstep;
+  o.can.bus_grace_us = grace_ms * 1000;
+  o.can.interfaces.clear();
+  std::string cur;
+  for (char c : can_if + ",") {
+    if (c != ',') { cur += c; continue; }
+    if (!cur.empty()) o.can.interfaces.push_back(cur);
+    cur.clear();
+  }
+  if (o.transport != "can" && (!faults.empty() || app.count("--can-if"))) {
+    std::cerr << "exemplar-sim: --can-if and --can-fault need --transport can" << std::endl;
+    std::exit(2);
+  }
+  try {
+    for (const std::string& f : faults) o.can.faults.push_back(parse_can_fault(f));
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "exemplar-sim: " << e.what() << std::endl;
+    std::exit(2);
+  }
   o.world.stepper = stepper == "quick" ? Stepper::Quick : Stepper::Full;
   return o;
 }

@@ -1,6 +1,7 @@
 // exemplar-sim's command line (CLI11): what to load, how to run, where to talk.
 #pragma once
 
+#include "can_transport.hpp"
 #include "sim_inputs.hpp"
 #include "sim_loop.hpp"
 #include "sim_world.hpp"
@@ -13,6 +14,8 @@ struct SimOptions {
   InputPaths paths;
   LoopOptions loop;
   WorldOptions world;
+  std::string transport = "lcm";  // lcm | can
+  CanOptions can;                 // --transport can
   std::string lcm_url;
   std::string log_truth;
   int truth_every = 1;
