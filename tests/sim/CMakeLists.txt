@@ -8,3 +8,9 @@ target_compile_definitions(exemplar-sim-tests PRIVATE EXEMPLAR_DATA="${CMAKE_SOU
   EXEMPLAR_SIM_SCENARIOS="${CMAKE_SOURCE_DIR}/sim/scenarios")
 include(GoogleTest)
 gtest_discover_tests(exemplar-sim-tests TEST_PREFIX "sim.")
+
+# The firmware stand-in of the simulator's CAN tests (tests/python/test_sim_can_vcan.py).
+add_executable(exemplar-sim-can-standin can_fw_standin.c)
+set_target_properties(exemplar-sim-can-standin PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(exemplar-sim-can-standin PRIVATE -Wall -Wextra -Werror)
+target_link_libraries(exemplar-sim-can-standin PRIVATE exemplar_can_c)
