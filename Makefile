@@ -33,6 +33,7 @@ bench: build
 	@$(BUILD)/bin/exemplar-bench-sim
 	@$(PY) -m exemplar.can_bench
 	@$(PY) -m exemplar.can_fw_bench
+	@sim/bench/bench_sim_can.sh
 
 clean:
 	rm -rf $(BUILD) out
