@@ -28,6 +28,7 @@ from conftest import FW  # noqa: E402
 LIMP, TORQUE = 0, 1
 J = 17
 RT_RATE = 200  # tests/vcan/fw_scenarios.py: the timer scenario's rate under TCG
+GAINS = {"box_kp": 1.0, "box_kd": 0.1, "joint_gain_scale": 0.25}  # ... and the run's SET_GAINS
 
 
 @pytest.fixture(scope="module")
@@ -167,6 +168,8 @@ def replay_over_lcm(ns, plan_file, r, rows, approach):
     try:
         for row in rows:
             k = row["k"]
+            if k == r["gains"]["cycles"]:
+                cycles["gains"] = link.command("set_gains", **GAINS).cycles
             if k == r["arm"]["cycles"]:
                 cycles["arm"] = link.command("arm").cycles
             if k == r["start"]["cycles"]:
@@ -205,7 +208,8 @@ def test_lockstep_torques_equal_the_firmware_over_lcm(out, ns, plan_file):
     r = scenario(out, "run")
     rows, _ = emu_log(out, "run")
     got, cycles = replay_over_lcm(ns, plan_file, r, rows, 0.2)
-    assert cycles == {"arm": r["arm"]["cycles"], "start": r["start"]["cycles"]}  # same cycles on both
+    assert r["gains"]["last_refusal"] == 0
+    assert cycles == {k: r[k]["cycles"] for k in ("gains", "arm", "start")}  # same cycles on both
     worst, compared = 0, 0
     for row in rows:
         c = got[row["k"]]
@@ -231,8 +235,8 @@ def test_silent_drive_faults_on_the_third_cycle_naming_it(out):
     assert f["stale_joint_states"] == 3
     assert f["cycles"] == s + 3  # cycle s+1 is step s: stale on s, s+1, s+2 -> fault on the 3rd
     assert all(st["fault_node"] == 9 for st in r["statuses"] if st["state"] == 5)
-    # the candump of vcan0/vcan2: node 9's FEEDBACK (0x129) stops; SERVO_R_FOREARM goes on in
-    # safe mode (TORQUE); FW_HEARTBEAT says FAULT
+    # the candump of vcan2: node 9's FEEDBACK (0x129) stops; SERVO_R_FOREARM goes on in
+    # safe mode (TORQUE) for every step after; FW_HEARTBEAT says FAULT
     dec = subprocess.run([sys.executable, "-m", "exemplar.can_decode", "--json", str(out / "silent.candump.log")],
                          capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT / "tools")})
     assert dec.returncode == 0, dec.stderr
@@ -241,7 +245,8 @@ def test_silent_drive_faults_on_the_third_cycle_naming_it(out):
     assert "R_WRIST_PITCH_FEEDBACK" in names and "SERVO_R_FOREARM" in names
     last_fb = max(i for i, n in enumerate(names) if n == "R_WRIST_PITCH_FEEDBACK")
     after = [fr for fr in frames[last_fb + 1:] if fr.get("name") == "SERVO_R_FOREARM"]
-    assert len(after) >= 5 and all(fr["signals"]["mode"] in (1, "TORQUE") for fr in after)
+    steps_after = sum(1 for row in rows if row["silent"] == 9)
+    assert len(after) >= steps_after >= 5 and all(fr["signals"]["mode"] in (1, "TORQUE") for fr in after)
     hb = [fr for fr in frames if fr.get("name") == "FW_HEARTBEAT" and fr.get("iface") == "vcan2"]
     assert hb and hb[-1]["signals"]["state"] in (5, "FAULT")
 
@@ -268,7 +273,11 @@ def test_flood_at_another_id_keeps_the_lockstep_going(out):
     before, during = rate(ts, t0 - 1_500_000, t0), rate(ts, t0, t1)
     print(f"\nlockstep steps/s (VM): {before:.0f} before, {during:.0f} during a flood of "
           f"{n / ((t1 - t0) * 1e-6):.0f} frames/s at node 40 on vcan0")
-    assert before > 50 and during >= 0.5 * before
+    # the firmware receives none of it (kernel filters: rx_errors 0 below), but in a 2-vCPU TCG
+    # VM the flooder and the kernel's delivery of its frames to every vcan0 socket take CPU
+    # from the firmware and the drives: the steps slow (measured 40-80 % of the rate before)
+    # and go on, every one with its joint state
+    assert before > 50 and during >= 0.25 * before
     final = r["statuses"][-1]
     assert final["state"] == 2 and final["fault_bits"] == 0 and final["stale_joint_states"] == 0
     assert final["rx_errors"] == 0  # the kernel's filters kept node 40 away

@@ -32,6 +32,7 @@ FW = BIN / "exemplar-fw"
 EMU = BIN / "exemplar-can-drive-emu"
 FLOOD_ID = (40 << 5) | 1
 RT_RATE = 200
+GAINS = {"box_kp": 1.0, "box_kd": 0.1, "joint_gain_scale": 0.25}
 
 
 class Host:
@@ -145,13 +146,19 @@ def q0_arg(plan_path):
 
 def run(host, out, plan_path, q0):
     plan = pathlib.Path(plan_path).read_bytes()
-    sc = Scenario(host, out, "run", ["--lockstep", "--approach", "0.2"], ["lockstep", "--q0", q0, "--junk-at", 50])
+    # a step waits up to 0.5 s for its 17 FEEDBACK frames: the host machine's load can stall
+    # a TCG vCPU for tens of ms, and this run must have a joint state in every step
+    sc = Scenario(host, out, "run", ["--lockstep", "--approach", "0.2", "--can-step-timeout", "0.5"],
+                  ["lockstep", "--q0", q0, "--junk-at", 50])
     r = sc.rec
     r["cut"] = host.upload(plan, stop_after_frames=300)
     r["load_after_cut"] = host.command("load")
     r["arm_after_cut"] = host.command("arm")
     r["resumed"] = host.upload(plan)
     r["load"] = host.command("load")
+    # the drives' robot does not move (it stays at q(0) + a wiggle): soft gains, so the plan's
+    # first 0.6 s stays inside the effort limits whatever gains the plan carries
+    r["gains"] = host.command("set_gains", **GAINS)
     r["arm"] = host.command("arm")
     c_arm = r["arm"]["cycles"]
     host.wait(lambda s: s["cycles"] >= c_arm + 260, 30.0, "the approach (0.2 s) to be over")
@@ -169,18 +176,22 @@ def flooder(bus, seconds):
 
 
 def fault(host, out, plan_path, q0, name, emu_fault):
-    sc = Scenario(host, out, name, ["--lockstep", "--plan", plan_path, "--approach", "5"],
+    sc = Scenario(host, out, name, ["--lockstep", "--plan", plan_path, "--approach", "5", "--can-step-timeout", "0.2"],
                   ["lockstep", "--q0", q0, *emu_fault, "--after-torque", 100])
     r = sc.rec
-    dump = subprocess.Popen(["candump", "-L", "vcan0", "vcan2"], stdout=open(out / f"{name}.candump.log", "w"))
+    # on vcan2 (r_forearm): node 9's FEEDBACK, SERVO_R_FOREARM, FW_HEARTBEAT; a big receive
+    # buffer, as candump is slow under TCG and would drop frames otherwise
+    dump = subprocess.Popen(["candump", "-L", "-r", "8388608", "vcan2,129:7FF,003:7FF,7C1:7FF"],
+                            stdout=open(out / f"{name}.candump.log", "w"))
     host.wait(lambda s: s["cycles"] > 20, 10.0, f"{name}: the first steps")
     r["arm"] = host.command("arm")
     r["fault"] = host.wait(lambda s: s["state"] == 5, 20.0, f"{name}: FAULT")
-    host.pump(0.3)
+    host.pump(0.6)
     if name == "error":
         r["reset"] = host.command("reset")
         host.pump(0.5)
     sc.finish()
+    time.sleep(0.5)  # candump (slow under TCG) reads what is still queued; SIGTERM ends it at once
     stop(dump)
 
 

@@ -10,7 +10,9 @@
  * draining every socket, so a BOX_STATE sent before them is in the same step),
  * or without a joint state when a newer seq shows up or the set stays
  * incomplete for step_timeout (wall time): a silent drive then faults on the
- * core's 3rd stale cycle. The core's clock is the step count: step = the
+ * core's 3rd stale cycle. FEEDBACK of the step just run again (a simulator
+ * repeating its first step until it hears us) is answered with the same SERVO
+ * frames (at most every 20 ms), never stepped twice. The core's clock is the step count: step = the
  * first seq seen, then + (seq - previous seq) mod 256 per step; now = step x
  * period, and a BOX_STATE's capture time is that minus its capture_age.
  * Real time: the timer's cycle k sends SERVO seq k; a new joint state is
@@ -74,10 +76,15 @@ typedef struct {
     /* drives */
     int fault_node;
     int drive_error[EXEMPLAR_CAN_JOINT_COUNT];
+    int clear_grace[EXEMPLAR_CAN_JOINT_COUNT]; /* heartbeats still forgiven after CLEAR_ERRORS */
     /* counters */
     uint8_t hb_counter, status_counter;
     int64_t last_hb_ns, cycles_since_hb;
-    uint64_t ignored, late, limp_frames, stray_upload, partial_steps;
+    uint64_t ignored, late, limp_frames, stray_upload, partial_steps, repeats;
+    /* the latest SERVO frames, sent again if the simulator repeats the step they answered */
+    uint8_t servo_data[EXEMPLAR_CAN_BUS_COUNT][64];
+    int servo_len[EXEMPLAR_CAN_BUS_COUNT];
+    int64_t servo_sent_ns;
     /* per-cycle handling time */
     int64_t rx_ns_cycle;
     uint32_t hist_rx[HIST_US], hist_tx[HIST_US];
@@ -114,9 +121,11 @@ static void fault_drive(int j, const char *why)
     }
 }
 
+#define CLEAR_GRACE_HEARTBEATS 2 /* the one in flight when the drive got the request, and one more */
+
 static void drive_report(int j, int error, const char *why)
 {
-    if (!error) return;
+    if (!error || g.clear_grace[j] > 0) return;
     if (!g.drive_error[j]) {
         g.drive_error[j] = 1;
         fault_drive(j, why);
@@ -185,6 +194,21 @@ static void on_feedback(int j, const can_bus_frame_t *f)
         return;
     }
     if (g.lockstep) {
+        if (!g.cur_valid && g.have_step && m.seq == g.last_seq) {
+            /* the step this answers already ran: a simulator that repeats it (its first step,
+             * until it hears SERVO frames) gets the same answer again, no second step */
+            const int64_t now = clock_mono_ns();
+            unsigned bus;
+            g.repeats++;
+            if (now - g.servo_sent_ns >= 20000000) {
+                for (bus = 0; bus < EXEMPLAR_CAN_BUS_COUNT; ++bus)
+                    if (g.servo_len[bus] > 0)
+                        (void)can_bus_send(&g.bus, bus, exemplar_can_buses[bus].servo_frame_id, g.servo_data[bus],
+                                           (uint8_t)g.servo_len[bus]);
+                g.servo_sent_ns = now;
+            }
+            return;
+        }
         if (!g.cur_valid) {
             g.cur_valid = 1;
             g.cur_seq = m.seq;
@@ -218,6 +242,11 @@ static void on_heartbeat(int j, const can_bus_frame_t *f)
     exemplar_can_heartbeat_t m;
     if (f->len != EXEMPLAR_CAN_HEARTBEAT_LENGTH || exemplar_can_heartbeat_unpack(&m, f->data, f->len) != 0) {
         g.app->fw.rx_errors++;
+        return;
+    }
+    if (g.clear_grace[j] > 0) { /* errors sent before the drive cleared them are forgiven */
+        const int clean = m.error_bits == 0u && m.state != EXEMPLAR_CAN_WAIST_YAW_HEARTBEAT_STATE_ERROR_CHOICE;
+        g.clear_grace[j] = clean ? 0 : g.clear_grace[j] - 1;
         return;
     }
     if (m.error_bits != 0u || m.state == EXEMPLAR_CAN_WAIST_YAW_HEARTBEAT_STATE_ERROR_CHOICE) {
@@ -273,10 +302,14 @@ static void on_command(const can_bus_frame_t *f)
     c.joint_gain_scale = (float)exemplar_can_fw_command_joint_gain_scale_decode(m.joint_gain_scale);
     app_on_command(g.app, &c);
     if (c.command == FW_CMD_RESET && g.app->fw.last_refusal == 0) {
-        /* a reset clears the drives' latched errors too; one still in error faults again */
+        /* a reset clears the drives' latched errors too; one still in error after two more
+         * heartbeats (the first may have left before the drive saw the request) faults again */
         int j;
         for (j = 0; j < NJ; ++j) {
-            if (g.drive_error[j]) send_request(j, EXEMPLAR_CAN_WAIST_YAW_REQUEST_REQUEST_CLEAR_ERRORS_CHOICE);
+            if (g.drive_error[j]) {
+                send_request(j, EXEMPLAR_CAN_WAIST_YAW_REQUEST_REQUEST_CLEAR_ERRORS_CHOICE);
+                g.clear_grace[j] = CLEAR_GRACE_HEARTBEATS;
+            }
             g.drive_error[j] = 0;
         }
         g.fault_node = 0;
@@ -449,8 +482,13 @@ static void send_command(void *ctx, int64_t utime_us, int64_t sequence, const fw
             raw[s] = exemplar_can_feedback_torque_encode((double)t);
         }
         n = exemplar_can_servo_pack(bus, seq, mode_of(c->mode), raw, d, sizeof d);
-        if (n > 0) (void)can_bus_send(&g.bus, bus, b->servo_frame_id, d, (uint8_t)n);
+        g.servo_len[bus] = n > 0 ? n : 0;
+        if (n > 0) {
+            memcpy(g.servo_data[bus], d, (size_t)n);
+            (void)can_bus_send(&g.bus, bus, b->servo_frame_id, d, (uint8_t)n);
+        }
     }
+    g.servo_sent_ns = clock_mono_ns();
     for (j = 0; j < NJ; ++j) {
         g.missing[j] = g.fresh[j] ? 0 : g.missing[j] + 1;
         if (worst < 0 || g.missing[j] > g.missing[worst]) worst = j;
@@ -608,11 +646,13 @@ void can_transport_report(void)
     if (g.hist_n == 0) return;
     fprintf(stderr,
             "exemplar-fw: can: %lld cycles; rx %llu frames, tx %llu, error frames %llu, tx retries %llu, "
-            "tx dropped %llu, rx_errors %lld, late %llu, ignored %llu, partial steps %llu, limp feedback %llu\n",
+            "tx dropped %llu, rx_errors %lld, late %llu, ignored %llu, partial steps %llu, limp feedback %llu, "
+            "repeated feedback %llu\n",
             (long long)g.hist_n, (unsigned long long)g.bus.rx_frames, (unsigned long long)g.bus.tx_frames,
             (unsigned long long)g.bus.error_frames, (unsigned long long)g.bus.tx_retries,
             (unsigned long long)g.bus.tx_dropped, (long long)g.app->fw.rx_errors, (unsigned long long)g.late,
-            (unsigned long long)g.ignored, (unsigned long long)g.partial_steps, (unsigned long long)g.limp_frames);
+            (unsigned long long)g.ignored, (unsigned long long)g.partial_steps, (unsigned long long)g.limp_frames,
+            (unsigned long long)g.repeats);
     fprintf(stderr,
             "exemplar-fw: can: per cycle: rx (read + decode) median %.1f us, p99 %.1f us, max %.1f us; "
             "tx (pack + send 5 SERVO) median %.1f us, p99 %.1f us, max %.1f us\n",
