@@ -28,7 +28,7 @@ from conftest import FW  # noqa: E402
 LIMP, TORQUE = 0, 1
 J = 17
 RT_RATE = 200  # tests/vcan/fw_scenarios.py: the timer scenario's rate under TCG
-GAINS = {"box_kp": 1.0, "box_kd": 0.1, "joint_gain_scale": 0.25}  # ... and the run's SET_GAINS
+GAINS = {"box_kp": 1.0, "box_kd": 0.1, "joint_gain_scale": 0.1}  # ... and the run's SET_GAINS
 
 
 @pytest.fixture(scope="module")
@@ -143,7 +143,7 @@ def test_bad_frames_are_counted_and_ignored(out):
     c = fw_counters(out, "run")
     assert c["rx_errors"] == 5 and c["ignored"] == 0
     rows, _ = emu_log(out, "run")
-    assert len(rows) > r["start"]["cycles"] + 500  # and the loop went on
+    assert len(rows) > r["start"]["cycles"] + 400  # and the loop went on
 
 
 def replay_over_lcm(ns, plan_file, r, rows, approach):
@@ -219,7 +219,7 @@ def test_lockstep_torques_equal_the_firmware_over_lcm(out, ns, plan_file):
         worst = max(worst, int(diff.max()))
         compared += 1
     running = [row for row in rows if row["k"] >= r["start"]["cycles"]]
-    assert len(running) >= 500 and any(np.abs(row["torque"]).max() > 100 for row in running)  # real torques
+    assert len(running) >= 400 and any(np.abs(row["torque"]).max() > 100 for row in running)  # real torques
     assert worst == 0, f"CAN and LCM torques differ by up to {worst} x 0.005 N m"
     print(f"\n{compared} steps ({len(running)} RUNNING): CAN SERVO torques = LCM firmware's, encoded, exactly")
 

@@ -6,13 +6,14 @@
  *
  *   lockstep --log FILE [--q0 a,b,...] [--steps N] [--timeout S] [--box-every N]
  *            [--silence-node N --after-torque M] [--error-node N --after-torque M]
- *            [--junk-at K]
+ *            [--junk-at K] [--stop-after-torque M]
  *       step k: BOX_STATE (every N steps), every drive's FEEDBACK seq k mod 256,
  *       HEARTBEATs every 10 steps, then wait for SERVO seq k on all five buses,
  *       apply and log one line per step (see log_step). Faults on request:
  *       a node silent from its M-th torque step on, a node whose heartbeat
  *       reports error_bits 0x2 from then until REQUEST CLEAR_ERRORS, and at step K
- *       frames of a bad length / unknown id (plus two the kernel filters drop).
+ *       frames of a bad length / unknown id (plus two the kernel filters drop);
+ *       it stops by itself after M steps in TORQUE if asked.
  *       Exits 0 on SIGTERM/SIGINT or after N steps, 3 when no SERVO came for S s.
  *   echo [--q0 ...] [--seconds S] [--log FILE]
  *       real time: each SERVO frame is answered at once by its bus's FEEDBACKs
@@ -210,7 +211,7 @@ static void parse_q0(const char *s)
 static int lockstep(int argc, char **argv)
 {
     const char *log_path = NULL;
-    long steps = -1, k, torque_steps = 0, junk_at = -1, after = 100;
+    long steps = -1, k, torque_steps = 0, junk_at = -1, after = 100, stop_after = -1;
     int silence_node = 0, error_node = 0, box_every = 16, i, j;
     double timeout = 20.0;
     FILE *log;
@@ -225,6 +226,7 @@ static int lockstep(int argc, char **argv)
         else if (!strcmp(argv[i], "--error-node")) error_node = atoi(v), ++i;
         else if (!strcmp(argv[i], "--after-torque")) after = atol(v), ++i;
         else if (!strcmp(argv[i], "--junk-at")) junk_at = atol(v), ++i;
+        else if (!strcmp(argv[i], "--stop-after-torque")) stop_after = atol(v), ++i;
         else {
             fprintf(stderr, "drive-emu: unknown option %s\n", argv[i]);
             return 2;
@@ -233,7 +235,7 @@ static int lockstep(int argc, char **argv)
     log = fopen(log_path ? log_path : "/dev/null", "w");
     if (!log) return 2;
     fprintf(log, "# k t_us box box_theta_raw box_age_us silent mode[5] torque_raw[17] q_raw[17] qd_raw[17] tau_raw[17]\n");
-    for (k = 0; (steps < 0 || k < steps) && !stop; ++k) {
+    for (k = 0; (steps < 0 || k < steps) && (stop_after < 0 || torque_steps < stop_after) && !stop; ++k) {
         const uint8_t seq = (uint8_t)(k & 0xFF);
         int32_t qr[NJ];
         int16_t qdr[NJ], taur[NJ];

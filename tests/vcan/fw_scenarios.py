@@ -32,7 +32,8 @@ FW = BIN / "exemplar-fw"
 EMU = BIN / "exemplar-can-drive-emu"
 FLOOD_ID = (40 << 5) | 1
 RT_RATE = 200
-GAINS = {"box_kp": 1.0, "box_kd": 0.1, "joint_gain_scale": 0.25}
+GAINS = {"box_kp": 1.0, "box_kd": 0.1, "joint_gain_scale": 0.1}
+RUN_TORQUE_STEPS = 850
 
 
 class Host:
@@ -149,7 +150,7 @@ def run(host, out, plan_path, q0):
     # a step waits up to 0.5 s for its 17 FEEDBACK frames: the host machine's load can stall
     # a TCG vCPU for tens of ms, and this run must have a joint state in every step
     sc = Scenario(host, out, "run", ["--lockstep", "--approach", "0.2", "--can-step-timeout", "0.5"],
-                  ["lockstep", "--q0", q0, "--junk-at", 50])
+                  ["lockstep", "--q0", q0, "--junk-at", 50, "--stop-after-torque", RUN_TORQUE_STEPS])
     r = sc.rec
     r["cut"] = host.upload(plan, stop_after_frames=300)
     r["load_after_cut"] = host.command("load")
@@ -163,8 +164,9 @@ def run(host, out, plan_path, q0):
     c_arm = r["arm"]["cycles"]
     host.wait(lambda s: s["cycles"] >= c_arm + 260, 30.0, "the approach (0.2 s) to be over")
     r["start"] = host.command("start")
-    c_start = r["start"]["cycles"]
-    host.wait(lambda s: s["cycles"] >= c_start + 600 or s["state"] == 5, 60.0, "0.6 s of the plan")
+    # the drives stop by themselves RUN_TORQUE_STEPS after ARM (~0.5 s of the plan): their
+    # robot does not move, so a longer run ends in a torque-limit fault sooner or later
+    host.wait(lambda s: sc.emu.poll() is not None, 60.0, "the drives' last step")
     sc.finish()
 
 
