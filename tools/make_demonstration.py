@@ -194,7 +194,17 @@ TARGETS = {
     "box-heavy": ("The demonstrated box geometry (0.32 x 0.44 m) at twice the mass (9 kg), uniformly filled "
                   "(the centre of mass is given explicitly, at the centroid).",
                   box(0.32, 0.44), [0.16, 0.22], 9.0, 0.30),
+    "box-example": ("The demonstrated box itself (0.32 x 0.44 m, 4.5 kg, 0.30 m deep): the plan reproduces the "
+                    "demonstration on its own object.",
+                    box(0.32, 0.44), None, 4.5, 0.30),
+    "box-slippery-hands": ("The demonstrated box (0.32 x 0.44 m, 4.5 kg) with lower hand friction, mu_hand 0.35 "
+                           "instead of the demonstration's 0.5 (a smoother surface); the planner and the simulator "
+                           "both take it from here. (On the slimmer 0.30 x 0.52 m box, mu_hand 0.35 fails the "
+                           "spec's ground role: beta -inf.)",
+                           box(0.32, 0.44), None, 4.5, 0.30),
 }
+# Targets whose surface friction differs from the demonstration's.
+TARGET_MU_HAND = {"box-slippery-hands": 0.35}
 
 
 def target(name: str) -> dict:
@@ -204,7 +214,10 @@ def target(name: str) -> dict:
         obj["com"] = [r(com[0]), r(com[1])]
     obj["mass"] = mass
     obj["depth"] = depth
-    return {"format": TARGET_FORMAT, "version": VERSION, "description": description, "object": obj}
+    out = {"format": TARGET_FORMAT, "version": VERSION, "description": description, "object": obj}
+    if name in TARGET_MU_HAND:
+        out["mu_hand"] = TARGET_MU_HAND[name]
+    return out
 
 
 # ----------------------------------------------------------------------------- output

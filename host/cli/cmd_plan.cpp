@@ -99,9 +99,10 @@ Runner add_plan_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
   cmd->add_option("--beta", a->options.beta, "Region quality parameter in (0, 1]")->check(CLI::Range(1e-6, 1.0))->capture_default_str();
   cmd->add_option("--select", a->select, "Contact choice: nearest or center")->check(CLI::IsMember({"nearest", "center"}));
-  cmd->add_option("--preload", a->options.preload, "Least normal force of every active hand, N (default 0)")
-      ->check(CLI::Range(0.0, 100.0));
-  cmd->add_flag("--arm-clearance", a->options.arm_clearance, "IK keeps the arms 1 cm out of the box (experimental)");
+  cmd->add_option("--preload", a->options.preload, "Least normal force of every active hand, N")
+      ->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  cmd->add_flag("--arm-clearance,!--no-arm-clearance", a->options.arm_clearance,
+                "IK keeps the arms 1 cm out of the box (default on)");
   cmd->add_flag("--quasistatic{false}", a->options.box_dynamics,
                 "Forces only hold the box (Sec 3.4), without its inertia along the retimed motion");
   cmd->add_flag("--rolling-hands{false}", a->options.carry_hands,

@@ -3,9 +3,9 @@
 //   s.t. hand_center(q, h) = target_h for each active hand,   lo + margin <= q <= hi - margin
 //        max_f (n_f . p - d_f) >= r + clearance for sample points p on the arm capsules, if the
 //        sample has an obstacle (gradient through the face active at the iterate)
-//   + w_carry phi_h^2 for each carried hand: phi_h its turn about the tumble axis
-//        away from its turn at its first carried sample plus the box's since
-//        (HandTargets::box_rotation), so the hand sphere does not roll on the box
+//   + w_carry |R_h(q) m_h - n_h|^2 for each carried hand: n_h the box's surface normal
+//        at its contact now, m_h that normal in the hand's frame at its first carried
+//        sample; only a spin about the normal is left free, so the sphere does not roll
 // q_prev is the last sample and q_pred the last two extrapolated, both shifted
 // by the reference's own motion. Analytic gradients (the hand Jacobians),
 // warm-started from q_pred. A sample that fails is retried from the closest
@@ -81,35 +81,31 @@ struct Problem {
   double clearance = 0;
   size_t points = 0;                       // per capsule
   std::vector<Hand> carried;               // hands whose axis has a target this sample
-  std::vector<Eigen::Vector3d> axis_targets;  // per carried hand: where its axis should point, unit, _|_ the tumble axis
-  std::vector<int> carry_axis;                // per carried hand: which link axis (0 x, 2 z)
-  Eigen::Vector3d tumble_axis = Eigen::Vector3d::UnitX();
+  std::vector<Eigen::Vector3d> carry_local;   // per carried hand: its link-frame vector that was along the normal
+  std::vector<Eigen::Vector3d> carry_normal;  // per carried hand: the surface normal now (world, unit)
 };
 
 const char* hand_link(Hand h) { return h == Hand::Right ? "r_hand" : "l_hand"; }
 
 
-// A unit axis fixed in a hand's link (its x or z) as a world vector, and if
-// asked its 3 x dof Jacobian.
+// A unit vector fixed in a hand's link (`local`, link frame) as a world
+// vector, and if asked its 3 x dof Jacobian.
 constexpr double kAxisLength = 0.1;  // m: the point's offset from the link origin
 
-Eigen::Vector3d hand_axis(const RobotModel& robot, const Eigen::VectorXd& q, Hand h, int which,
-                          Eigen::MatrixXd* jacobian = nullptr) {
+Eigen::Vector3d hand_vector(const RobotModel& robot, const Eigen::VectorXd& q, Hand h, const Eigen::Vector3d& local,
+                            Eigen::MatrixXd* jacobian = nullptr) {
   Eigen::Matrix3Xd offsets = Eigen::Matrix3Xd::Zero(3, 2);
-  offsets(which == 0 ? 0 : 2, 1) = kAxisLength;
+  offsets.col(1) = kAxisLength * local;
   const Eigen::Matrix3Xd p = robot.point_positions(q, hand_link(h), offsets, jacobian);
   if (jacobian) *jacobian = Eigen::MatrixXd((jacobian->middleRows<3>(3) - jacobian->middleRows<3>(0)) / kAxisLength);
   return (p.col(1) - p.col(0)) / kAxisLength;
 }
 
-// The hand's turn about the tumble axis a relative to the target direction t
-// (unit, perpendicular to a): phi = atan2(v.(a x t), v.t) for its link axis v,
-// and d phi / d v.
-double turn_error(const Eigen::Vector3d& v, const Eigen::Vector3d& a, const Eigen::Vector3d& t, Eigen::Vector3d* dphi) {
-  const Eigen::Vector3d n = a.cross(t);
-  const double c = v.dot(t), s = v.dot(n);
-  if (dphi) *dphi = (c * n - s * t) / std::max(c * c + s * s, 1e-12);
-  return std::atan2(s, c);
+// The hand link's world rotation (columns: its x, y, z axes).
+Eigen::Matrix3d hand_rotation(const RobotModel& robot, const Eigen::VectorXd& q, Hand h) {
+  Eigen::Matrix3d R;
+  for (int i = 0; i < 3; ++i) R.col(i) = hand_vector(robot, q, h, Eigen::Vector3d::Unit(i));
+  return R;
 }
 
 double objective(unsigned n, const double* x, double* grad, void* data) {
@@ -134,11 +130,9 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   if (grad) g = 2 * (p.wp.array() * dr.array()).matrix() + 2 * p.w_smooth * ds + 2 * p.w_accel * da;
   for (size_t k = 0; k < p.carried.size(); ++k) {
     Eigen::MatrixXd J;
-    Eigen::Vector3d dphi;
-    const Eigen::Vector3d v = hand_axis(*p.robot, q, p.carried[k], p.carry_axis[k], grad ? &J : nullptr);
-    const double e = turn_error(v, p.tumble_axis, p.axis_targets[k], grad ? &dphi : nullptr);
-    f += p.opt->w_carry * e * e;
-    if (grad) g += 2 * p.opt->w_carry * e * (J.transpose() * dphi);
+    const Eigen::Vector3d e = hand_vector(*p.robot, q, p.carried[k], p.carry_local[k], grad ? &J : nullptr) - p.carry_normal[k];
+    f += p.opt->w_carry * e.squaredNorm();
+    if (grad) g += 2 * p.opt->w_carry * (J.transpose() * e);
   }
   for (unsigned i = 0; i < n; ++i) {  // soft limits: cubic (C2, no kink) inside the zone next to each bound
     const double z = p.zone(i);
@@ -286,9 +280,7 @@ std::vector<Eigen::VectorXd> ArmIk::solve(const std::vector<HandTargets>& target
   // Per hand: its axis and the box rotation at its first carried sample.
   struct Carry {
     bool started = false;
-    int axis = 0;              // the link axis furthest from the tumble axis
-    Eigen::Vector3d direction; // its projection _|_ the tumble axis, unit
-    Eigen::Matrix3d rotation;
+    Eigen::Vector3d local;     // the contact normal at the first carried sample, in the hand's link frame
   } carry[2];
   Eigen::VectorXd ref1, ref2;  // the reference one and two samples back
   for (size_t k = 0; k < targets.size(); ++k) {
@@ -317,9 +309,8 @@ std::vector<Eigen::VectorXd> ArmIk::solve(const std::vector<HandTargets>& target
     if (targets[k].right_active) p.hands.push_back(Hand::Right), p.targets.push_back(targets[k].right);
     if (targets[k].left_active) p.hands.push_back(Hand::Left), p.targets.push_back(targets[k].left);
     p.carried.clear();
-    p.axis_targets.clear();
-    p.carry_axis.clear();
-    p.tumble_axis = targets[k].box_axis;
+    p.carry_local.clear();
+    p.carry_normal.clear();
     for (Hand h : {Hand::Right, Hand::Left}) {
       Carry& c = carry[static_cast<int>(h)];
       if (!(h == Hand::Right ? targets[k].right_carried : targets[k].left_carried)) {
@@ -328,9 +319,8 @@ std::vector<Eigen::VectorXd> ArmIk::solve(const std::vector<HandTargets>& target
       }
       if (!c.started) continue;  // its first carried sample: free, and recorded below
       p.carried.push_back(h);
-      const Eigen::Vector3d t = targets[k].box_rotation * c.rotation.transpose() * c.direction;
-      p.axis_targets.push_back(t.normalized());
-      p.carry_axis.push_back(c.axis);
+      p.carry_local.push_back(c.local);
+      p.carry_normal.push_back(h == Hand::Right ? targets[k].right_normal : targets[k].left_normal);
     }
 
     // The first sample may be far from the reference: give it more evaluations.
@@ -379,12 +369,7 @@ std::vector<Eigen::VectorXd> ArmIk::solve(const std::vector<HandTargets>& target
       Carry& c = carry[static_cast<int>(h)];
       if ((h == Hand::Right ? targets[k].right_carried : targets[k].left_carried) && !c.started) {
         c.started = true;
-        const Eigen::Vector3d& a = targets[k].box_axis;
-        const Eigen::Vector3d vx = hand_axis(robot_, q, h, 0), vz = hand_axis(robot_, q, h, 2);
-        c.axis = std::abs(vx.dot(a)) <= std::abs(vz.dot(a)) ? 0 : 2;
-        const Eigen::Vector3d v = c.axis == 0 ? vx : vz;
-        c.direction = (v - v.dot(a) * a).normalized();
-        c.rotation = targets[k].box_rotation;
+        c.local = hand_rotation(robot_, q, h).transpose() * (h == Hand::Right ? targets[k].right_normal : targets[k].left_normal);
       }
     }
     out.push_back(q);

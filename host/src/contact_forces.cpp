@@ -118,7 +118,7 @@ ForceSolution solve_contact_forces(const ForceProblem& pb) {
     add_contact(static_cast<Eigen::Index>(k), rotate(hc.normal, pb.rotation),
                 rotate(hc.point - obj.pivot(), pb.rotation), pb.mu_hand);
     lp.c(2 * static_cast<Eigen::Index>(k)) = 1;
-    lp.lower(2 * static_cast<Eigen::Index>(k)) = pb.min_normal / W;
+    lp.lower(2 * static_cast<Eigen::Index>(k)) = (hc.min_normal >= 0 ? hc.min_normal : pb.min_normal) / W;
   }
   add_contact(static_cast<Eigen::Index>(active.size()), Vec2(0, 1), Vec2::Zero(), pb.mu_ground);
   // Weight (0, -1) at the COM, moved to the right-hand side, plus the inertial

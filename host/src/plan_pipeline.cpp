@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace exemplar {
@@ -26,8 +27,17 @@ std::string at_time(double t) {
 }
 
 // Forces along a trajectory; a sample with no solution names its time.
-void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, double preload = 0.0) {
+// The preload of a contact rises over `preload_ramp` s from its activation
+// (smoothstep), so that a hand arriving at the surface is not met by a force
+// step: measured on prism-pentagon, a 10 N step as the press hand touched
+// gave a 69 N impact.
+void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, double preload = 0.0,
+                 double preload_ramp = 0.0) {
   tr.forces.clear();
+  tr.min_normal.clear();
+  tr.mu_hand = mu;
+  tr.mu_ground = mu_ground;
+  std::vector<double> since(tr.points.size(), -1.0);  // activation time per contact (< 0: inactive)
   for (size_t k = 0; k < tr.t.size(); ++k) {
     ForceProblem fp;
     fp.object = tr.object;
@@ -42,7 +52,19 @@ void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, do
       fp.alpha = tr.theta_ddot[k];
       fp.inertia = tr.inertia;
     }
-    for (size_t c = 0; c < tr.points.size(); ++c) fp.hands.push_back({tr.points[c], tr.normals[c], tr.active[k][c]});
+    for (size_t c = 0; c < tr.points.size(); ++c) {
+      const bool on = tr.active[k][c];
+      if (!on) since[c] = -1.0;
+      else if (since[c] < 0) since[c] = k == 0 ? tr.t[k] - preload_ramp : tr.t[k];  // active from the start: no ramp
+      double pre = preload;
+      if (on && preload_ramp > 0) {
+        const double s = std::clamp((tr.t[k] - since[c]) / preload_ramp, 0.0, 1.0);
+        pre *= s * s * (3 - 2 * s);
+      }
+      fp.hands.push_back({tr.points[c], tr.normals[c], on, pre});
+    }
+    tr.min_normal.emplace_back();
+    for (const HandContact& h : fp.hands) tr.min_normal.back().push_back(h.active ? h.min_normal : 0.0);
     try {
       tr.forces.push_back(solve_contact_forces(fp));
     } catch (const ForceError& e) {
@@ -61,26 +83,6 @@ void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, do
 }
 
 bool is_active(const DemoContact& c, double t) { return t >= c.t_on && t <= c.t_off; }
-
-// The box's world rotation after turning by theta about the pivot: the planar
-// rotation by theta expressed in the scene's (plane_x, plane_y, axis) frame.
-Eigen::Matrix3d tumble_frame(const Scene& scene) {
-  Eigen::Matrix3d P;
-  P.col(0) = scene.dir_to_world(Vec2(1, 0)).normalized();
-  P.col(1) = scene.dir_to_world(Vec2(0, 1)).normalized();
-  P.col(2) = P.col(0).cross(P.col(1));
-  return P;
-}
-
-// The world axis about which a CCW planar turn is a right-handed rotation.
-Eigen::Vector3d box_world_axis(const Scene& scene) { return tumble_frame(scene).col(2); }
-
-Eigen::Matrix3d box_world_rotation(const Scene& scene, double theta) {
-  const Eigen::Matrix3d P = tumble_frame(scene);
-  Eigen::Matrix3d Rz = Eigen::Matrix3d::Identity();
-  Rz.topLeftCorner<2, 2>() << std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta);
-  return P * Rz * P.transpose();
-}
 
 // Stand-off of an inactive hand: 0 in its active window, rising to `clearance`
 // within `approach` seconds of it along a quintic (C2: no acceleration step
@@ -119,18 +121,38 @@ Eigen::MatrixXd differentiate(const Eigen::MatrixXd& x, double dt) {
 }
 
 // Low-gain joint PD (Fig 11) by joint group.
-// Joint PD gains of the plan table (N m/rad, N m s/rad). Tuned in closed loop
-// (python -m exemplar.run, box-30x52): at half these (the first cut) the hands
-// lagged their plan by up to 14 mm mid-tumble and slid 1.8 cm; the waist, which
-// both arms share, is stiffest so one hand's force does not move the other.
-// Wrist damping 0.8 over the wrist yaw's 2.4 g m^2 (hand spin + the drive's
-// reflected rotor inertia, data/robot/humanoid.urdf) is h kd / I = 0.33 of the
-// 1 kHz sampled-damping limit of 2.
-std::pair<float, float> joint_gains(const std::string& name) {
-  if (name.find("waist") != std::string::npos) return {800.0f, 60.0f};
-  if (name.find("shoulder") != std::string::npos) return {200.0f, 16.0f};
-  if (name.find("elbow") != std::string::npos) return {120.0f, 10.0f};
-  return {20.0f, 0.8f};
+// Joint PD gains of the plan table from each joint's effective inertia, so that
+// every joint servo has the same bandwidth: I_j = 1 / (M^-1)_jj, the smallest
+// over the plan's postures (M from the inverse dynamics), kp = w^2 I_j,
+// kd = 2 zeta w I_j, with kp capped so that `stiffness_cap_rad` of error is the
+// joint's whole effort. Why: fixed per-group gains (the first cut) were either
+// too soft (the hands lagged 14 mm and slid 1.8 cm on box-30x52) or, doubled
+// again, rang at 100 Hz on r_shoulder_yaw (its inertia is a tenth of the
+// shoulder pitch's) into its torque limit. h kd / I = 2 zeta w h stays far
+// below the 1 kHz sampled-damping limit of 2 (0.08 at w = 40 rad/s).
+std::vector<std::pair<float, float>> joint_gains(const RobotModel& robot, const Eigen::MatrixXd& q,
+                                                 const PlanOptions& opt) {
+  const Eigen::Index dof = static_cast<Eigen::Index>(robot.dof());
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(dof);
+  Eigen::VectorXd inertia = Eigen::VectorXd::Constant(dof, std::numeric_limits<double>::infinity());
+  const Eigen::Index step = std::max<Eigen::Index>(1, q.rows() / 30);
+  for (Eigen::Index k = 0; k < q.rows(); k += step) {
+    const Eigen::VectorXd qk = q.row(k).transpose();
+    const Eigen::VectorXd gravity = robot.inverse_dynamics(qk, zero, zero);
+    Eigen::MatrixXd M(dof, dof);
+    for (Eigen::Index i = 0; i < dof; ++i) M.col(i) = robot.inverse_dynamics(qk, zero, Eigen::VectorXd::Unit(dof, i)) - gravity;
+    const Eigen::VectorXd minv = M.inverse().diagonal();
+    for (Eigen::Index j = 0; j < dof; ++j) inertia(j) = std::min(inertia(j), 1.0 / minv(j));
+  }
+  std::vector<std::pair<float, float>> out;
+  const double w = opt.servo_bandwidth, zeta = opt.servo_damping;
+  for (Eigen::Index j = 0; j < dof; ++j) {
+    const double effort = robot.joints()[static_cast<size_t>(j)].effort;
+    const double kp = std::min(w * w * inertia(j), effort / opt.stiffness_cap_rad);
+    const double kd = 2 * zeta * std::sqrt(kp * inertia(j));
+    out.emplace_back(static_cast<float>(kp), static_cast<float>(kd));
+  }
+  return out;
 }
 
 // The demonstrator's joints resampled at the plan times, in the robot's order.
@@ -246,7 +268,7 @@ Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel
     for (size_t k = 1; k + 1 < n; ++k) tg.theta_ddot[k] = (tg.theta_dot[k + 1] - tg.theta_dot[k - 1]) / (2 * dt);
     tg.inertia = planar_inertia(*tg.object, tg.mass);
   }
-  solve_track(tg, opt.mu_factor * mu_hand, mu_ground, g, opt.preload);
+  solve_track(tg, opt.mu_factor * mu_hand, mu_ground, g, opt.preload, opt.preload_ramp);
   stage("forces");
 
   // 4. Arm motion: each hand's sphere centre on its contact point (plus stand-off).
@@ -260,11 +282,13 @@ Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel
       const double off = radius + standoff(demo.contacts[c], tg.t[k], opt);
       const Eigen::Vector3d p = scene.to_world(rel + off * outward, demo.contacts[c].lateral * depth_scale);
       const bool carried = opt.carry_hands && is_active(demo.contacts[c], tg.t[k]);
-      if (plan.hand_of[c] == 0) { targets[k].right = p; targets[k].right_active = true; targets[k].right_carried = carried; }
-      else { targets[k].left = p; targets[k].left_active = true; targets[k].left_carried = carried; }
+      const Eigen::Vector3d normal = scene.dir_to_world(outward).normalized();
+      if (plan.hand_of[c] == 0) {
+        targets[k].right = p, targets[k].right_active = true, targets[k].right_carried = carried, targets[k].right_normal = normal;
+      } else {
+        targets[k].left = p, targets[k].left_active = true, targets[k].left_carried = carried, targets[k].left_normal = normal;
+      }
     }
-    targets[k].box_rotation = box_world_rotation(scene, tg.theta[k]);
-    targets[k].box_axis = box_world_axis(scene);
     // The box at this sample, for the arms to keep out of.
     if (opt.arm_clearance) targets[k].obstacle = box_obstacle(*tg.object, target.object.depth, tg.theta[k], scene);
   }
@@ -340,14 +364,15 @@ Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel
   table.robot_name = robot.name();
   table.robot_identity = robot.identity();
   table.period_us = static_cast<uint32_t>(std::llround(1e6 / opt.rate_hz));
-  for (const JointInfo& j : joints) {
+  const std::vector<std::pair<float, float>> gains = joint_gains(robot, plan.q, opt);
+  for (size_t i = 0; i < joints.size(); ++i) {
+    const JointInfo& j = joints[i];
     table.lower.push_back(static_cast<float>(j.lower));
     table.upper.push_back(static_cast<float>(j.upper));
     table.velocity.push_back(static_cast<float>(j.velocity));
     table.effort.push_back(static_cast<float>(j.effort));
-    const auto [kp, kd] = joint_gains(j.name);
-    table.kp.push_back(kp);
-    table.kd.push_back(kd);
+    table.kp.push_back(gains[i].first);
+    table.kd.push_back(gains[i].second);
   }
   // Box servo (Fig 11): a torsional spring of one "weight torque" per radian.
   const double weight_torque = tg.mass * g * tg.object->ell;

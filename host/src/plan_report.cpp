@@ -18,17 +18,26 @@ Json track_json(const ForceTrack& tr, const std::string& label, const std::vecto
   j["t"] = tr.t;
   j["theta"] = tr.theta;
   j["t_critical"] = tr.t_critical;
+  // What the forces were solved with: friction, and the box's motion and
+  // inertia where the plan includes its dynamics (empty rates: quasistatic).
+  j["mu_hand"] = tr.mu_hand;
+  j["mu_ground"] = tr.mu_ground;
+  j["theta_dot"] = tr.theta_dot;
+  j["theta_ddot"] = tr.theta_ddot;
+  j["inertia"] = tr.inertia;
   Json contacts = Json::array();
   for (size_t c = 0; c < tr.points.size(); ++c) {
-    Json force = Json::array(), fn = Json::array(), ft = Json::array(), active = Json::array();
+    Json force = Json::array(), fn = Json::array(), ft = Json::array(), active = Json::array(), least = Json::array();
     for (size_t k = 0; k < tr.t.size(); ++k) {
       force.push_back(vec2(tr.forces[k].hand_force[c]));
       fn.push_back(tr.forces[k].normal[c]);
       ft.push_back(tr.forces[k].tangential[c]);
       active.push_back(static_cast<bool>(tr.active[k][c]));
+      least.push_back(k < tr.min_normal.size() ? tr.min_normal[k][c] : 0.0);
     }
     contacts.push_back({{"name", names[c]}, {"point", vec2(tr.points[c])}, {"normal", vec2(tr.normals[c])},
-                        {"active", active}, {"force", force}, {"normal_force", fn}, {"tangential_force", ft}});
+                        {"active", active}, {"force", force}, {"normal_force", fn}, {"tangential_force", ft},
+                        {"min_normal", least}});
   }
   j["contacts"] = contacts;
   Json ground = Json::array(), torque = Json::array(), residual = Json::array();

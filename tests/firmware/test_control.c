@@ -200,7 +200,9 @@ static void test_running_step_by_hand(void **state)
     tu_step(&fw, now + 2500000, &js, NULL, &out);
     {
         const float qdes = 0.5f + 0.25f * 0.009765625f;
-        const float theta_des = 0.099609375f + 0.25f * 0.0009765625f, theta = 0.099609375f;
+        /* the servo compares the vision sample with the plan at the sample's
+         * capture time, here 1 ms before the start: row 0 */
+        const float theta_des = 0.099609375f, theta = 0.099609375f;
         const float tau_servo = 20.0f * (theta_des - theta) + 4.0f * (0.099609375f - 0.0f);
         const float scale = 1.0f + 1.0f * 0.1f * tau_servo; /* |box_torque| 10 >= floor 5/0.5 */
         const float tau = 100.0f * (qdes - 0.5f) + 10.0f * (1.0f - 0.25f) + 2.0f + scale * 4.0f;
@@ -214,6 +216,30 @@ static void test_running_step_by_hand(void **state)
     }
 }
 
+static void test_box_servo_compares_the_sample_with_the_plan_at_its_capture_time(void **state)
+{
+    fw_t fw;
+    fw_joint_state_t js;
+    fw_box_sample_t box;
+    fw_outputs_t out;
+    int64_t now = 5 * TU_MS;
+    (void)state;
+    tu_to_running(&fw, &now, &js, &box);
+    tu_step(&fw, now, &js, NULL, &out); /* plan time 0 */
+    assert_int_equal(fw.state, FW_STATE_RUNNING);
+    /* a sample captured 2 ms into the plan, seen 6 ms into it: the servo uses
+     * the plan's box setpoint at 2 ms (theta = row0 + 0.2 * step), not at 6 ms */
+    box.theta = 0.099609375f;
+    box.capture_ns = now + 2 * TU_MS;
+    tu_step(&fw, now + 6 * TU_MS, &js, &box, &out);
+    {
+        const float theta_des = 0.099609375f + 0.2f * 0.0009765625f, theta = 0.099609375f;
+        const float tau_servo = 20.0f * (theta_des - theta) + 4.0f * (0.099609375f - 0.0f); /* same theta: rate 0 */
+        assert_float_equal(out.terms.plan_time, 0.006f, 1e-7f);
+        assert_float_equal(out.terms.box_tau_servo, tau_servo, 1e-6f);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -223,6 +249,7 @@ int main(void)
         cmocka_unit_test(test_box_servo),
         cmocka_unit_test(test_joint_control),
         cmocka_unit_test(test_running_step_by_hand),
+        cmocka_unit_test(test_box_servo_compares_the_sample_with_the_plan_at_its_capture_time),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -266,7 +266,7 @@ static void test_set_gains(void **state)
     tu_step(&fw, now + TU_MS, &js, NULL, &out);
     /* no joint PD: tau = tau_id + scale * tau_contact; box servo with kp 40 */
     {
-        const float theta_des = 0.099609375f + 0.1f * 0.0009765625f, theta = 0.099609375f;
+        const float theta_des = 0.099609375f, theta = 0.099609375f; /* the plan at the sample's capture: row 0 */
         const float tau_servo = 40.0f * (theta_des - theta) + 4.0f * 0.099609375f;
         const float scale = 1.0f + 0.1f * tau_servo;
         assert_float_equal(out.terms.box_tau_servo, tau_servo, 1e-6f);

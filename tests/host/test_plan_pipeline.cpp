@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 
 using namespace exemplar;
@@ -113,9 +115,11 @@ TEST(PlanPipeline, FollowsTheDemonstratorsJointsWhenTheFileHasThem) {
   const Plan following = make_plan(demo, target, fx().robot, fx().scene);
   check_plan(following, target);
   // The hands pin most of the arm; the redundant waist yaw moves towards the
-  // demonstrator's by a good part of the 0.25 rad offset (measured: 0.13 rad).
+  // demonstrator's by a good part of the 0.25 rad offset (measured: 0.13 rad
+  // without the arm-box clearance, 0.099 rad with it: the clearance stiffens
+  // the waist's posture weight, plan_pipeline.cpp).
   const double shift = (following.q.col(0) - plain.q.col(0)).mean();
-  EXPECT_GT(shift, 0.1) << "waist yaw moved by " << shift << " rad towards the demonstrator's";
+  EXPECT_GT(shift, 0.08) << "waist yaw moved by " << shift << " rad towards the demonstrator's";
   EXPECT_LT(shift, 0.25 + 1e-9);
 }
 
@@ -127,11 +131,11 @@ TEST(PlanPipeline, DemonstratorJointNamesMustExistOnTheRobot) {
   EXPECT_THROW(make_plan(demo, target_file("box-30x52.json"), fx().robot, fx().scene), InputError);
 }
 
-TEST(PlanPipeline, ArmClearanceOptionKeepsTheArmsOutOfTheBox) {
-  // Opt-in for now (plan_pipeline.hpp): with it, the arms stay 1 cm out of the
-  // box at every sample while the hands stay on their contacts.
+TEST(PlanPipeline, ArmClearanceKeepsTheArmsOutOfTheBox) {
+  // On by default (plan_pipeline.hpp): the arms stay 1 cm out of the box at
+  // every sample while the hands stay on their contacts.
   PlanOptions opt;
-  opt.arm_clearance = true;
+  ASSERT_TRUE(opt.arm_clearance);
   const Target target = target_file("box-30x52.json");
   const Plan plan = make_plan(fx().demo, target, fx().robot, fx().scene, opt);
   check_plan(plan, target);
@@ -144,13 +148,22 @@ TEST(PlanPipeline, ArmClearanceOptionKeepsTheArmsOutOfTheBox) {
   EXPECT_GE(worst, 0.01 - 1e-4) << "m, worst arm clearance from the box over the plan";
 }
 
-TEST(PlanPipeline, PreloadKeepsEveryActiveHandPressing) {
+TEST(PlanPipeline, PreloadKeepsEveryActiveHandPressingAfterItsRamp) {
+  // The least normal force rises as a smoothstep over preload_ramp from a
+  // contact's activation (a contact active from the start has it at once).
   PlanOptions opt;
   opt.preload = 2.0;
   const Target target = target_file("box-30x52.json");
   const Plan plan = make_plan(fx().demo, target, fx().robot, fx().scene, opt);
   check_plan(plan, target);
-  for (size_t k = 0; k < plan.target.t.size(); ++k)
-    for (size_t c = 0; c < plan.target.points.size(); ++c)
-      if (plan.target.active[k][c]) EXPECT_GE(plan.target.forces[k].normal[c], 2.0 - 1e-9) << "t " << plan.target.t[k];
+  for (size_t c = 0; c < plan.target.points.size(); ++c) {
+    double on = -1;
+    for (size_t k = 0; k < plan.target.t.size(); ++k) {
+      if (!plan.target.active[k][c]) { on = -1; continue; }
+      if (on < 0) on = k == 0 ? plan.target.t[k] - opt.preload_ramp : plan.target.t[k];
+      const double s = std::clamp((plan.target.t[k] - on) / opt.preload_ramp, 0.0, 1.0);
+      EXPECT_GE(plan.target.forces[k].normal[c], opt.preload * s * s * (3 - 2 * s) - 1e-9) << "t " << plan.target.t[k];
+      if (s >= 1) EXPECT_GE(plan.target.forces[k].normal[c], opt.preload - 1e-9) << "t " << plan.target.t[k];
+    }
+  }
 }

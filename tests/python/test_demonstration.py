@@ -22,6 +22,8 @@ EXPECTED_TARGETS = {  # name: (width, height) for boxes or None, mass
     "box-flat-infeasible": ((0.60, 0.3464), 5.0),
     "prism-pentagon": (None, 5.0),
     "box-heavy": ((0.32, 0.44), 9.0),
+    "box-example": ((0.32, 0.44), 4.5),
+    "box-slippery-hands": ((0.32, 0.44), 4.5),
 }
 
 

@@ -322,7 +322,8 @@ def test_faults_put_the_loop_in_safe_mode(ns, plan, plan_file, defect, bit):
                 qd[2] = -1.6 * plan.velocity[2]
             else:
                 link.command("set_gains", joint_gain_scale=4.0)
-                q[1] = q[1] - f32(0.3)  # 4 * 800 N m/rad * 0.3 rad = 960 N m > 150 N m
+                q[1] = q[1] - f32(0.05)  # 4 * kp * 0.05 rad > 150 N m (kp = plan.kp[1])
+                assert 4 * plan.kp[1] * 0.05 > 2 * plan.effort[1]
         cmd = peer.step(k, q, qd)
         assert cmd.mode == (TORQUE if k < 50 else SAFE), f"step {k}: mode {cmd.mode}"
         assert all(abs(t) <= e + 1e-6 for t, e in zip(cmd.torque[:J], plan.effort))

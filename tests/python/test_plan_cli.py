@@ -38,12 +38,25 @@ def cross(a, b):
     return a[0] * b[1] - a[1] * b[0]
 
 
+def inertial_wrench(track, k):
+    """The box's m a_com and I_pivot alpha at sample k (zero when the track is quasistatic)."""
+    if not track["theta_ddot"]:
+        return np.zeros(2), 0.0
+    th, w, a = track["theta"][k], track["theta_dot"][k], track["theta_ddot"][k]
+    rc = rot(np.array(track["com"]) - np.array(track["pivot"]), th)
+    m = track["mass"]
+    acc = a * np.array([-rc[1], rc[0]]) - w * w * rc
+    return m * acc, (track["inertia"] + m * rc @ rc) * a
+
+
 def lp_optimum(track, k, mu, mu_ground, g=G):
-    """min sum of hand normal forces at sample k, by linprog on cone-edge weights."""
+    """min sum of hand normal forces at sample k, by linprog on cone-edge weights
+    (each edge n +- mu t has unit normal part, so a hand's normal force is the sum
+    of its two weights, which must reach its min_normal)."""
     th = track["theta"][k]
     pivot = np.array(track["pivot"])
     com = np.array(track["com"])
-    cols, cost = [], []
+    cols, cost, least = [], [], []
     for c in track["contacts"]:
         if not c["active"][k]:
             continue
@@ -54,14 +67,20 @@ def lp_optimum(track, k, mu, mu_ground, g=G):
             f = n + s * mu * t
             cols.append([f[0], f[1], cross(r, f)])
             cost.append(1.0)
+        least.append(c["min_normal"][k])
     for s in (1, -1):
         f = np.array([s * mu_ground, 1.0])
         cols.append([f[0], f[1], 0.0])
         cost.append(0.0)
     W = track["mass"] * g
     rc = rot(com - pivot, th)
-    rhs = [0.0, W, -cross(rc, [0.0, -W])]
-    res = linprog(cost, A_eq=np.array(cols).T, b_eq=rhs, bounds=[(0, None)] * len(cols), method="highs")
+    ma, ia = inertial_wrench(track, k)
+    rhs = [ma[0], W + ma[1], ia - cross(rc, [0.0, -W])]
+    A_ub = np.zeros((len(least), len(cols)))
+    for h in range(len(least)):
+        A_ub[h, 2 * h] = A_ub[h, 2 * h + 1] = -1.0
+    res = linprog(cost, A_ub=A_ub if least else None, b_ub=-np.array(least) if least else None,
+                  A_eq=np.array(cols).T, b_eq=rhs, bounds=[(0, None)] * len(cols), method="highs")
     assert res.status == 0, res.message
     return res.fun
 
@@ -69,17 +88,21 @@ def lp_optimum(track, k, mu, mu_ground, g=G):
 def test_forces_at_every_sample_match_an_independent_lp(planned):
     out, demo, target = planned
     forces = json.loads((out / "report" / "forces.json").read_text())
-    mu = 0.8 * target.get("mu_hand", demo["mu_hand"])
-    mu_g = target.get("mu_ground", demo["mu_ground"])
-    for name, m, mg in (("target", mu, mu_g), ("example", 0.8 * demo["mu_hand"], demo["mu_ground"])):
+    for name in ("target", "example"):
         tr = forces[name]
+        m, mg = tr["mu_hand"], tr["mu_ground"]
+        # the plan's forces carry the box's inertia; the demonstration's own (Fig 3 top) are quasistatic
+        assert bool(tr["theta_ddot"]) == (name == "target") and (tr["inertia"] > 0) == (name == "target")
+        assert mg == target.get("mu_ground", demo["mu_ground"]) if name == "target" else mg == demo["mu_ground"]
+        assert m < target.get("mu_hand", demo["mu_hand"]) if name == "target" else m < demo["mu_hand"]  # conservative
         W = tr["mass"] * G
         pivot, com = np.array(tr["pivot"]), np.array(tr["com"])
         assert len(tr["t"]) > 250
         for k in range(len(tr["t"])):
             th = tr["theta"][k]
-            fsum = np.array(tr["ground_force"][k]) + [0.0, -W]
-            tau = cross(rot(com - pivot, th), [0.0, -W])
+            ma, ia = inertial_wrench(tr, k)
+            fsum = np.array(tr["ground_force"][k]) + [0.0, -W] - ma
+            tau = cross(rot(com - pivot, th), [0.0, -W]) - ia
             normals = 0.0
             for c in tr["contacts"]:
                 f = np.array(c["force"][k])
@@ -88,6 +111,8 @@ def test_forces_at_every_sample_match_an_independent_lp(planned):
                 assert fn >= -1e-9 and abs(ft) <= m * fn + 1e-9, (name, k, c["name"])
                 if not c["active"][k]:
                     assert np.linalg.norm(f) == 0.0
+                else:
+                    assert fn >= c["min_normal"][k] - 1e-9, (name, k, c["name"])
                 fsum += f
                 tau += cross(rot(np.array(c["point"]) - pivot, th), f)
                 normals += fn

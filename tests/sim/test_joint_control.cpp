@@ -2,13 +2,14 @@
 // arm under the plans' joint PD gains at 1 kHz, fed back through the quantised
 // encoders as the firmware sees them, follows a smooth move and settles.
 //
-// Finding (sim/README.md, "Joint PD at 1 kHz"): the plans' wrist damping 0.8
-// N m s/rad is at the explicit (sampled) damping limit h kd / I < 2 for
-// wrist_yaw, whose effective inertia is only the hand's spin inertia (0.41
-// g m^2, h kd / I = 1.95). Coupled to the other wrist joints it limit-cycles at
-// the 20 N m effort limit after an arm move; at <= 0.6 it settles. The stability
-// test therefore caps wrist_yaw's kd at kWristYawKd, and a second test keeps the
-// limit cycle at 0.8 on record, so the simulator's fidelity on it is checked too.
+// Finding (sim/README.md, "Joint PD at 1 kHz"): an explicit (sampled) PD is
+// stable only while h kd / I < 2, I the joint's effective inertia. The wrist
+// yaw's is tiny (the hand's spin, 0.41 g m^2, before the URDF gave the drive's
+// reflected rotor inertia, now 2.4 g m^2); at kd 0.8 it sat at 1.95 and
+// limit-cycled at its 20 N m effort limit after an arm move. The plans now set
+// every joint's gains from its effective inertia (plan_pipeline.cpp), far
+// inside the bound; one test checks that, another keeps the limit cycle at
+// h kd / I = 1.95 on record, so the simulator's fidelity on it is checked too.
 #include "sim_test_support.hpp"
 
 #include "encoders.hpp"
@@ -22,7 +23,17 @@ namespace {
 
 constexpr int kRightArm = 3;     // r_shoulder_pitch .. r_wrist_roll are joints 3..9
 constexpr int kWristYaw = 7;     // r_wrist_yaw
-constexpr double kWristYawKd = 0.4;
+
+// Effective inertia of each joint (1 / (M^-1)_jj) at q, from the planner's model.
+Eigen::VectorXd effective_inertia(const Eigen::VectorXd& q) {
+  const Eigen::Index n = q.size();
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
+  const Eigen::VectorXd gravity = test::planner_model().inverse_dynamics(q, zero, zero);
+  Eigen::MatrixXd mass(n, n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    mass.col(i) = test::planner_model().inverse_dynamics(q, zero, Eigen::VectorXd::Unit(n, i)) - gravity;
+  return mass.inverse().diagonal().cwiseInverse();
+}
 
 // The joint gains the planner writes into its tables (the shipped demonstration).
 test::Gains plan_table_gains(const SimInputs& in) {
@@ -93,31 +104,22 @@ TEST(JointControl, ALimpArmFallsUnderGravity) {
 
 TEST(JointControl, SingleArmPdAtThePlanGainsIsStable) {
   const SimInputs in = test::shipped_inputs();
-  test::Gains g = plan_table_gains(in);
-  EXPECT_FLOAT_EQ(g.kp(0), 200);  // waist, shoulder, elbow, wrist: 200/20, 100/8, 60/5, 10/0.4
-  EXPECT_FLOAT_EQ(g.kd(kRightArm), 8);
-  EXPECT_FLOAT_EQ(g.kp(kRightArm + 3), 60);
-  for (int h : {kWristYaw, kWristYaw + 7}) g.kd(h) = std::min(g.kd(h), kWristYawKd);
+  const test::Gains g = plan_table_gains(in);
+  const Eigen::VectorXd inertia = effective_inertia(in.q0);
+  for (Eigen::Index j = 0; j < inertia.size(); ++j)
+    EXPECT_LT(0.001 * g.kd(j) / inertia(j), 0.5) << "joint " << j << ": h kd / I against the sampled limit 2";
   const Settle r = move_right_arm(in, g);
   EXPECT_LT(r.late_error, 0.01) << "rad, worst arm joint over the last second";
   EXPECT_LT(r.late_speed, 0.02) << "rad/s: no sustained oscillation";
 }
 
-TEST(JointControl, WristYawAtDamping08LimitCyclesAsTheSampledLimitPredicts) {
-  // Effective inertia of r_wrist_yaw at the home pose from the KDL model: kd 0.8
-  // sits at h kd / I = 1.95, the sampled-damping limit being 2.
+TEST(JointControl, WristYawAtTheSampledDampingLimitLimitCycles) {
+  // kd put at h kd / I = 1.95 for r_wrist_yaw's effective inertia at the home pose.
   const SimInputs in = test::shipped_inputs();
-  const Eigen::Index n = static_cast<Eigen::Index>(in.robot.dof());
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
-  const Eigen::VectorXd gravity = test::planner_model().inverse_dynamics(in.q0, zero, zero);
-  Eigen::MatrixXd mass(n, n);
-  for (Eigen::Index i = 0; i < n; ++i)
-    mass.col(i) = test::planner_model().inverse_dynamics(in.q0, zero, Eigen::VectorXd::Unit(n, i)) - gravity;
-  const double inertia = 1.0 / mass.inverse()(kWristYaw, kWristYaw);
-  EXPECT_NEAR(0.001 * 0.8 / inertia, 1.95, 0.02);
-
+  const double inertia = effective_inertia(in.q0)(kWristYaw);
+  EXPECT_NEAR(inertia, 2.4e-3, 0.1e-3) << "kg m^2: the hand's spin plus the drive's rotor (URDF)";
   test::Gains g = test::plan_gains(in.robot);
-  g.kd(kWristYaw) = 0.8;
+  g.kd(kWristYaw) = 1.95 * inertia / 0.001;
   EXPECT_GT(move_right_arm(in, g).late_speed, 1.0) << "expected the limit cycle of an over-damped sampled servo";
 }
 

@@ -23,13 +23,12 @@ struct HandTargets {
   // keeps IkOptions::arm_clearance outside it. Empty: no obstacle.
   std::vector<Eigen::Vector4d> obstacle;
   // Hands carried by the box: from its first carried sample on, such a hand
-  // turns about the tumble axis `box_axis` (world, unit) as the box does, so
-  // its sphere does not roll on the surface in the tumble plane (rolling moves
-  // the contact point as slipping would). `box_rotation` is the box's world
-  // rotation at this sample; the turn is a soft target (IkOptions::w_carry).
+  // keeps its orientation relative to the box's surface normal at its contact
+  // (`*_normal`, world, unit), free to spin only about that normal, so its
+  // sphere does not roll on the surface (rolling moves the contact point as
+  // slipping would). A soft target (IkOptions::w_carry).
   bool right_carried = false, left_carried = false;
-  Eigen::Vector3d box_axis = Eigen::Vector3d::UnitX();
-  Eigen::Matrix3d box_rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d right_normal = Eigen::Vector3d::UnitZ(), left_normal = Eigen::Vector3d::UnitZ();
 };
 
 struct IkOptions {
@@ -45,7 +44,7 @@ struct IkOptions {
   int max_evaluations = 300;    // per sample and attempt
   double arm_clearance = 0.01;  // m kept between every arm capsule and the sample's obstacle
   int capsule_points = 5;       // points checked along each capsule's axis (ends included)
-  double w_carry = 20.0;        // phi^2 (rad^2) for a carried hand's turn error about the tumble axis (HandTargets)
+  double w_carry = 20.0;        // |R m - n|^2 for a carried hand's normal misalignment (HandTargets)
   Eigen::VectorXd posture;      // reference when no trajectory is given; empty: robot.home()
 };
 

@@ -16,6 +16,7 @@ struct HandContact {
   Vec2 point;   // object frame
   Vec2 normal;  // inward unit normal, object frame
   bool active = true;
+  double min_normal = -1;  // N: this hand's least normal force (< 0: the problem's)
 };
 
 struct ForceProblem {
