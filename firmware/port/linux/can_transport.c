@@ -38,6 +38,7 @@
 
 #define NJ ((int)EXEMPLAR_CAN_JOINT_COUNT)
 #define RX_FRAMES_PER_BUS 256   /* per drain pass: a flood cannot hold the loop */
+#define RX_FRAMES_PER_CYCLE 1024 /* timer: ~50x a cycle's frames; a babbling node waits in the socket */
 #define HEARTBEAT_NS 10000000
 #define HIST_US 16384           /* per-cycle handling time histogram, 1 us bins */
 
@@ -87,6 +88,8 @@ typedef struct {
     int64_t servo_sent_ns;
     /* per-cycle handling time */
     int64_t rx_ns_cycle;
+    int rx_cycle_frames;        /* timer: frames read this cycle */
+    uint64_t rx_deferred;       /* timer: drains cut short by RX_FRAMES_PER_CYCLE */
     uint32_t hist_rx[HIST_US], hist_tx[HIST_US];
     int64_t max_rx_ns, max_tx_ns, hist_n;
 } can_ctx_t;
@@ -402,7 +405,12 @@ static int handle(void *ctx)
     if (g.timerfd >= 0) (void)!read(g.timerfd, &expirations, sizeof expirations);
     for (bus = 0; bus < EXEMPLAR_CAN_BUS_COUNT; ++bus) {
         int n;
+        if (!g.lockstep && g.rx_cycle_frames >= RX_FRAMES_PER_CYCLE) {
+            g.rx_deferred++;
+            break;
+        }
         for (n = 0; n < RX_FRAMES_PER_BUS && can_bus_read(&g.bus, bus, &f); ++n) dispatch(bus, &f);
+        g.rx_cycle_frames += n;
     }
     t1 = clock_mono_ns();
     g.rx_ns_cycle += t1 - t0;
@@ -503,6 +511,7 @@ static void send_command(void *ctx, int64_t utime_us, int64_t sequence, const fw
     hist_add(g.hist_rx, g.rx_ns_cycle, &g.max_rx_ns);
     g.hist_n++;
     g.rx_ns_cycle = 0;
+    g.rx_cycle_frames = 0;
 }
 
 static uint32_t u32(int64_t v) { return (uint32_t)((uint64_t)v & 0xFFFFFFFFu); }
@@ -647,12 +656,12 @@ void can_transport_report(void)
     fprintf(stderr,
             "exemplar-fw: can: %lld cycles; rx %llu frames, tx %llu, error frames %llu, tx retries %llu, "
             "tx dropped %llu, rx_errors %lld, late %llu, ignored %llu, partial steps %llu, limp feedback %llu, "
-            "repeated feedback %llu\n",
+            "repeated feedback %llu, drains deferred %llu\n",
             (long long)g.hist_n, (unsigned long long)g.bus.rx_frames, (unsigned long long)g.bus.tx_frames,
             (unsigned long long)g.bus.error_frames, (unsigned long long)g.bus.tx_retries,
             (unsigned long long)g.bus.tx_dropped, (long long)g.app->fw.rx_errors, (unsigned long long)g.late,
             (unsigned long long)g.ignored, (unsigned long long)g.partial_steps, (unsigned long long)g.limp_frames,
-            (unsigned long long)g.repeats);
+            (unsigned long long)g.repeats, (unsigned long long)g.rx_deferred);
     fprintf(stderr,
             "exemplar-fw: can: per cycle: rx (read + decode) median %.1f us, p99 %.1f us, max %.1f us; "
             "tx (pack + send 5 SERVO) median %.1f us, p99 %.1f us, max %.1f us\n",
