@@ -147,9 +147,9 @@ def q0_arg(plan_path):
 
 def run(host, out, plan_path, q0):
     plan = pathlib.Path(plan_path).read_bytes()
-    # a step waits up to 0.5 s for its 17 FEEDBACK frames: the host machine's load can stall
-    # a TCG vCPU for tens of ms, and this run must have a joint state in every step
-    sc = Scenario(host, out, "run", ["--lockstep", "--approach", "0.2", "--can-step-timeout", "0.5"],
+    # a step waits up to 5 s for its 17 FEEDBACK frames: on a loaded host a TCG vCPU can
+    # stall for tenths of a second, and this run must have a joint state in every step
+    sc = Scenario(host, out, "run", ["--lockstep", "--approach", "0.2", "--can-step-timeout", "5"],
                   ["lockstep", "--q0", q0, "--junk-at", 50, "--stop-after-torque", RUN_TORQUE_STEPS])
     r = sc.rec
     r["cut"] = host.upload(plan, stop_after_frames=300)
@@ -198,10 +198,10 @@ def fault(host, out, plan_path, q0, name, emu_fault):
 
 
 def flood(host, out, plan_path, q0):
-    # a step waits up to 0.5 s for its feedback: under TCG a starved process can stall for
-    # tens of ms, which is not what this scenario is about
+    # a step waits up to 5 s for its feedback: under TCG on a loaded host a starved process
+    # can stall for tenths of a second, which is not what this scenario is about
     sc = Scenario(host, out, "flood", ["--lockstep", "--plan", plan_path, "--approach", "60",
-                                       "--can-step-timeout", "0.5"], ["lockstep", "--q0", q0])
+                                       "--can-step-timeout", "5"], ["lockstep", "--q0", q0])
     r = sc.rec
     host.wait(lambda s: s["cycles"] > 20, 10.0, "flood: the first steps")
     r["arm"] = host.command("arm")
