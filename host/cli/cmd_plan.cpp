@@ -19,11 +19,12 @@ struct PlanArgs {
   std::string robot = EXEMPLAR_DATA "/robot/humanoid.urdf";
   std::string scene = EXEMPLAR_DATA "/scene.json";
   std::string select = "nearest";
+  bool plots = true;
   PlanOptions options;
 };
 
 void write_report(const std::string& dir, const Plan& plan, const Demonstration& demo, const Target& target,
-                  const RobotModel& robot, const Scene& scene, Select select) {
+                  const RobotModel& robot, const Scene& scene, Select select, bool plots) {
   mkdir(dir.c_str(), 0777);
   const Json summary = plan_summary_json(plan, robot);
   write_json(summary, dir + "/summary.json");
@@ -31,6 +32,10 @@ void write_report(const std::string& dir, const Plan& plan, const Demonstration&
              dir + "/regions.json");
   write_json(plan_forces_json(plan, demo, target, scene.gravity), dir + "/forces.json");
   write_json(plan_joints_json(plan, robot), dir + "/joints.json");
+  if (!plots) {
+    std::fprintf(stderr, "report: %s/{summary,regions,forces,joints}.json (no plots)\n", dir.c_str());
+    return;
+  }
   run_python_module("exemplar.plot_regions", {dir + "/regions.json", dir + "/regions.png"});
   run_python_module("exemplar.plot_forces", {dir + "/forces.json", dir + "/fig3-forces.png"});
   run_python_module("exemplar.plot_joints", {dir + "/joints.json", dir + "/joints.png"});
@@ -79,7 +84,7 @@ int run_plan(const PlanArgs& a) {
   std::fprintf(stderr, "wrote %s: %zu samples at %.0f Hz, %zu channels, %zu bytes\n", a.out.c_str(),
                static_cast<size_t>(plan.table.samples.rows()), 1e6 / plan.table.period_us,
                plan.table.channels.size(), plan.bytes.size());
-  if (!a.report.empty()) write_report(a.report, plan, demo, target, robot, scene, opt.select);
+  if (!a.report.empty()) write_report(a.report, plan, demo, target, robot, scene, opt.select, a.plots);
   return 0;
 }
 
@@ -92,6 +97,7 @@ Runner add_plan_command(CLI::App& app) {
   cmd->add_option("TARGET", a->target, "Target object JSON")->required();
   cmd->add_option("-o,--output", a->out, "Plan table to write (docs/plan-format.md)")->required();
   cmd->add_option("--report", a->report, "Folder for summary.json and the plots (Fig 3, joints, regions)");
+  cmd->add_flag("--no-plots{false}", a->plots, "With --report: the JSON documents only (the plots take ~3 s)");
   cmd->add_option("--robot", a->robot, "Robot URDF")->capture_default_str();
   cmd->add_option("--scene", a->scene, "Scene JSON")->capture_default_str();
   cmd->add_option("--rate", a->options.rate_hz, "Table sample rate (Hz)")->check(CLI::Range(50.0, 1000.0))->capture_default_str();

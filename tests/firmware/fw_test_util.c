@@ -73,6 +73,7 @@ void tu_config(fw_config_t *cfg, uint32_t identity, int joints)
     fw_config_default(cfg, &r);
     cfg->approach_ns = 10 * TU_MS;
     cfg->safe_ramp_ns = 100 * TU_MS;
+    cfg->contact_ramp_ns = 0; /* the control-law tests take the contact feedforward whole; test_control checks the soft start */
 }
 
 void tu_init(fw_t *fw, const fw_config_t *cfg)

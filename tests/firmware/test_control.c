@@ -79,22 +79,45 @@ static void test_box_estimator(void **state)
     (void)state;
     fw_box_reset(&e);
     s.valid = 1; s.theta = 0.0f; s.capture_ns = 0;
-    assert_int_equal(fw_box_update(&e, &s, 0.02f), 1);
-    assert_true(e.thetad == 0.0f && e.samples == 1);
-    s.theta = 0.01f; s.capture_ns = 10 * TU_MS; /* raw rate 1 rad/s */
-    assert_int_equal(fw_box_update(&e, &s, 0.02f), 1);
+    assert_int_equal(fw_box_update(&e, &s, 0.4f, 0.1f), 1);
+    assert_true(e.theta == 0.0f && e.thetad == 0.0f && e.samples == 1);
+    s.theta = 0.01f; s.capture_ns = 10 * TU_MS; /* two points: rate 1 rad/s */
+    assert_int_equal(fw_box_update(&e, &s, 0.4f, 0.1f), 1);
     assert_float_equal(e.thetad, 1.0f, 1e-5f);
-    s.theta = 0.03f; s.capture_ns = 20 * TU_MS; /* raw 2, alpha = 0.01 / 0.03 */
-    assert_int_equal(fw_box_update(&e, &s, 0.02f), 1);
-    assert_float_equal(e.thetad, 1.0f + (1.0f / 3.0f) * 1.0f, 1e-5f);
-    assert_true(e.theta == 0.03f && e.capture_ns == 20 * TU_MS);
+    assert_true(e.theta == 0.01f);
+    s.theta = 0.03f; s.capture_ns = 20 * TU_MS; /* predicted 0.02, residual 0.01 */
+    assert_int_equal(fw_box_update(&e, &s, 0.4f, 0.1f), 1);
+    assert_float_equal(e.theta, 0.02f + 0.4f * 0.01f, 1e-6f);
+    assert_float_equal(e.thetad, 1.0f + 0.1f / 0.01f * 0.01f, 1e-5f);
+    assert_true(e.capture_ns == 20 * TU_MS);
     s.valid = 0; s.theta = 5.0f; s.capture_ns = 30 * TU_MS; /* the tracker lost it */
-    assert_int_equal(fw_box_update(&e, &s, 0.02f), 0);
+    assert_int_equal(fw_box_update(&e, &s, 0.4f, 0.1f), 0);
     s.valid = 1; s.theta = NAN;
-    assert_int_equal(fw_box_update(&e, &s, 0.02f), 0);
+    assert_int_equal(fw_box_update(&e, &s, 0.4f, 0.1f), 0);
     s.theta = 1.0f; s.capture_ns = 20 * TU_MS; /* not newer */
-    assert_int_equal(fw_box_update(&e, &s, 0.02f), 0);
-    assert_true(e.theta == 0.03f);
+    assert_int_equal(fw_box_update(&e, &s, 0.4f, 0.1f), 0);
+    assert_float_equal(e.theta, 0.024f, 1e-6f);
+}
+
+static void test_box_estimator_tracks_a_ramp_and_cuts_noise(void **state)
+{
+    /* A 1 rad/s ramp sampled at 60 Hz: the tracker has no lag on it; with
+     * +-0.0087 rad (0.5 deg) alternating noise its rate stays within 0.1 rad/s. */
+    fw_box_estimate_t e;
+    fw_box_sample_t s;
+    int k;
+    float worst = 0.0f;
+    (void)state;
+    fw_box_reset(&e);
+    s.valid = 1;
+    for (k = 0; k < 120; ++k) {
+        const float t = (float)k / 60.0f;
+        s.capture_ns = (int64_t)k * 1000000000 / 60;
+        s.theta = t + ((k % 2) ? 0.0087f : -0.0087f);
+        assert_int_equal(fw_box_update(&e, &s, 0.4f, 0.1f), 1);
+        if (k >= 30 && fabsf(e.thetad - 1.0f) > worst) worst = fabsf(e.thetad - 1.0f);
+    }
+    assert_true(worst < 0.1f);
 }
 
 static fw_setpoint_t servo_setpoint(float box_torque, float ratio0)
@@ -240,16 +263,43 @@ static void test_box_servo_compares_the_sample_with_the_plan_at_its_capture_time
     }
 }
 
+static void test_contact_feedforward_soft_start(void **state)
+{
+    /* With a 10 ms ramp, 2.5 ms into the plan the contact term is a quarter of
+     * scale * tau_contact; the rest of the law is unchanged (test_running_step_by_hand). */
+    fw_t fw;
+    fw_joint_state_t js;
+    fw_box_sample_t box;
+    fw_outputs_t out;
+    int64_t now = 5 * TU_MS;
+    (void)state;
+    tu_to_running(&fw, &now, &js, &box);
+    fw.cfg.contact_ramp_ns = 10 * TU_MS;
+    js.q[0] = 0.5f; js.qd[0] = 0.25f;
+    tu_step(&fw, now, &js, NULL, &out);
+    tu_step(&fw, now + 2500000, &js, NULL, &out);
+    {
+        const float qdes = 0.5f + 0.25f * 0.009765625f;
+        const float scale = out.terms.force_scale;
+        const float tau = 100.0f * (qdes - 0.5f) + 10.0f * (1.0f - 0.25f) + 2.0f + 0.25f * scale * 4.0f;
+        assert_float_equal(out.command.torque[0], tau, 1e-4f);
+    }
+    tu_step(&fw, now + 20 * TU_MS, &js, NULL, &out); /* past the ramp: whole */
+    assert_float_equal(out.terms.tau_ff[0], 2.0f + out.terms.force_scale * 4.0f, 1e-4f);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_interpolation),
         cmocka_unit_test(test_interpolation_of_the_real_plan_matches_its_rows),
         cmocka_unit_test(test_box_estimator),
+        cmocka_unit_test(test_box_estimator_tracks_a_ramp_and_cuts_noise),
         cmocka_unit_test(test_box_servo),
         cmocka_unit_test(test_joint_control),
         cmocka_unit_test(test_running_step_by_hand),
         cmocka_unit_test(test_box_servo_compares_the_sample_with_the_plan_at_its_capture_time),
+        cmocka_unit_test(test_contact_feedforward_soft_start),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -37,35 +37,40 @@ def plan(plan_file):
 
 
 
+RAMP_NS = 100_000_000  # fw_config_t.contact_ramp_ns: the contact feedforward's soft start
+
+
 class Reference:
     """The firmware's control law (firmware/README.md), written again from the README in float64."""
 
-    def __init__(self, plan, approach_s, tau_f=0.02, scale_bounds=(0.0, 2.0), force_min=1e-3):
+    def __init__(self, plan, approach_s, alpha=0.4, beta=0.1, scale_bounds=(0.0, 2.0), force_min=1e-3):
         self.p = plan
         self.n = plan.sample_count
         self.period = plan.period_us * 1000
         self.duration = (self.n - 1) * self.period
         self.approach = round(approach_s * 1e9)
-        self.tau_f, self.smin, self.smax, self.fmin = tau_f, *scale_bounds, force_min
+        self.alpha, self.beta, self.smin, self.smax, self.fmin = alpha, beta, *scale_bounds, force_min
         self.kp, self.kd, self.effort = (plan.kp.astype(float), plan.kd.astype(float), plan.effort.astype(float))
         self.ch = {k: plan[k] for k in ("q", "qd", "tau_id", "tau_contact", "box_theta", "box_thetad", "hand_force",
                                         "box_torque", "force_torque_ratio")}
         self.box_n, self.theta, self.thetad, self.capture = 0, 0.0, 0.0, 0
 
     def box(self, theta, capture_ns):
+        """The firmware's alpha-beta tracker (box_estimator.h), in float64."""
         theta = float(theta)
         if self.box_n == 0:
-            self.box_n, self.thetad = 1, 0.0
+            self.box_n, self.theta, self.thetad, self.capture = 1, theta, 0.0, capture_ns
+            return
+        if capture_ns <= self.capture:
+            return
+        dt = (capture_ns - self.capture) * 1e-9
+        if self.box_n == 1:
+            self.box_n, self.thetad, self.theta = 2, (theta - self.theta) / dt, theta
         else:
-            if capture_ns <= self.capture:
-                return
-            dt = (capture_ns - self.capture) * 1e-9
-            raw = (theta - self.theta) / dt
-            if self.box_n == 1:
-                self.box_n, self.thetad = 2, raw
-            else:
-                self.thetad += dt / (self.tau_f + dt) * (raw - self.thetad)
-        self.theta, self.capture = theta, capture_ns
+            predicted = self.theta + self.thetad * dt
+            r = theta - predicted
+            self.theta, self.thetad = predicted + self.alpha * r, self.thetad + self.beta / dt * r
+        self.capture = capture_ns
 
     def at(self, t_ns):
         if t_ns <= 0:
@@ -201,7 +206,8 @@ def test_lockstep_torques_match_the_reference_controller(ns, plan, plan_file):
             wq, wqd = wiggle(k, J)
             q, qd = (rest, f32(np.zeros(J))) if (phase == "armed" and k == k_arm) else (f32(sp["q"] + wq),
                                                                                          f32(sp["qd"] + wqd))
-            tau, over = ref.torque(sp, scale, q.astype(float), qd.astype(float))
+            ramp = 1.0 if phase == "armed" else min(1.0, (k - k_run) * MS / RAMP_NS)  # soft start of the contact forces
+            tau, over = ref.torque(sp, scale * ramp, q.astype(float), qd.astype(float))
             assert not over, f"step {k}: the test's own state would exceed a limit"
             scales[k + 1] = (scale, tau_servo)
         cmd = peer.step(k, q, qd)

@@ -43,14 +43,59 @@ class RunError(RuntimeError):
         self.code = code
 
 
-def make_plan(demo, target, out: pathlib.Path, extra=()) -> dict:
-    plan = out / "plan.bin"
+def make_plan(demo, target, out: pathlib.Path, extra=(), name="plan", report=True) -> dict | None:
+    """exemplar-plan plan into out/<name>.bin (and its report into out/<name>/); the summary, if reported."""
+    plan = out / f"{name}.bin"
     r = subprocess.run([str(BIN / "exemplar-plan"), "plan", str(demo), str(target), "-o", str(plan),
-                        "--report", str(out / "plan"), *extra], capture_output=True, text=True)
+                        *(["--report", str(out / name)] if report else []), *extra], capture_output=True, text=True)
     if r.returncode != 0:
         lines = [l for l in r.stderr.splitlines() if l.startswith("exemplar-plan:")] or r.stderr.splitlines()[-1:]
         raise RunError(2 if r.returncode == 2 else 3, lines[-1] if lines else f"exemplar-plan exit {r.returncode}")
-    return json.loads((out / "plan" / "summary.json").read_text())
+    return json.loads((out / name / "summary.json").read_text()) if report else None
+
+
+def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float = 0.03) -> pathlib.Path:
+    """A plan whose first posture the simulated robot starts in before the box
+    is seen: the plan for a box `margin` nearer than the scene expects it to
+    the hands of the contacts active at the start (along those faces' outward
+    normals), so its hands stand that far off the expected box and a box up to
+    that much nearer does not start inside a hand (measured: a 229 N shove
+    with the box 2 cm nearer and the plain plan's first posture). The
+    firmware's ARM approach then brings the hands onto the box as seen."""
+    make_plan(args.demo, args.target, out, plan_args + ["--scene", str(args.scene), "--no-plots"], name="nominal")
+    summary = json.loads((out / "nominal" / "summary.json").read_text())
+    vertices = np.array(json.loads((out / "nominal" / "regions.json").read_text())["target"]["vertices"], float)
+    demo = json.loads(pathlib.Path(args.demo).read_text())
+    scene = json.loads(pathlib.Path(args.scene).read_text())
+    t0 = demo["trajectory"]["t"][0]
+    starting = {c["name"] for c in demo["contacts"] if c["active"][0] <= t0}
+    push = np.zeros(2)
+    for c in summary["contacts"]:
+        if c["name"] in starting:
+            e = vertices[(c["edge"] + 1) % len(vertices)] - vertices[c["edge"]]
+            push += np.array([e[1], -e[0]]) / np.linalg.norm(e)  # outward normal of a CCW polygon's edge
+    if np.linalg.norm(push) > 0:
+        push *= margin / np.linalg.norm(push)
+        scene["pivot"] = list(np.array(scene["pivot"]) + push[0] * np.array(scene["plane_x"]) + push[1] * np.array(scene["up"]))
+    path = out / "scene-first-posture.json"
+    path.write_text(json.dumps(scene, indent=1) + "\n")
+    make_plan(args.demo, args.target, out, plan_args + ["--scene", str(path)], name="first-posture", report=False)
+    return out / "first-posture.bin"
+
+
+def plan_for(args, out: pathlib.Path, plan_args):
+    """The plan the run executes: out/plan.bin with its report in out/plan/."""
+    from exemplar.plan_table import read_plan
+
+    log(f"planning {args.demo} -> {args.target}")
+    summary = make_plan(args.demo, args.target, out, plan_args + ([] if args.plots else ["--no-plots"]))
+    plan_bytes = (out / "plan.bin").read_bytes()
+    plan = read_plan(plan_bytes)
+    duration = plan.sample_count * plan.period_us * 1e-6 - plan.period_us * 1e-6
+    for c in summary["contacts"]:
+        log(f"  contact {c['name']}: {c['hand']} hand, edge {c['edge']} u={c['u']:.3f}, "
+            f"peak planned force {c['peak_force']:.1f} N")
+    return summary, plan_bytes, plan, duration
 
 
 def read_log(path: pathlib.Path):
@@ -71,19 +116,19 @@ def run(args) -> int:
     from exemplar import success
     from exemplar.fw_upload import FirmwareLink, FirmwareProcess, STATES
     from exemplar.netns import LCM_URL, NetNamespace
-    from exemplar.plan_table import read_plan
+    from exemplar.perceive import BoxObserver, write_measured_scene
 
     wall0 = time.monotonic()
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    log(f"planning {args.demo} -> {args.target}")
-    summary = make_plan(args.demo, args.target, out, args.plan_arg or ())
-    plan_bytes = (out / "plan.bin").read_bytes()
-    plan = read_plan(plan_bytes)
-    duration = plan.sample_count * plan.period_us * 1e-6 - plan.period_us * 1e-6
-    for c in summary["contacts"]:
-        log(f"  contact {c['name']}: {c['hand']} hand, edge {c['edge']} u={c['u']:.3f}, "
-            f"peak planned force {c['peak_force']:.1f} N")
+    plan_args = list(args.plan_arg or ())
+    if args.perceive:
+        # The simulator needs a first posture before the box is seen.
+        log(f"planning {args.demo} -> {args.target} for the expected box place (the simulator's first posture)")
+        first_posture = clear_first_posture(args, out, plan_args)
+    else:
+        summary, plan_bytes, plan, duration = plan_for(args, out, plan_args + ["--scene", str(args.scene)])
+        first_posture = out / "plan.bin"
 
     ns = NetNamespace()
     procs = []
@@ -91,25 +136,39 @@ def run(args) -> int:
         logger = ns.popen([str(VENV_BIN / "lcm-logger"), "--lcm-url", LCM_URL, "-f", str(out / "run.lcm")],
                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         procs.append(logger)
-        fw_args = ["--transport", "lcm", "--lcm-url", LCM_URL, "--quiet"] + ([] if args.realtime else ["--lockstep"])
+        # Lockstep waits long for the other side: a 100 ms stall of a process on
+        # this shared machine made the simulator go limp mid-tumble in a trial.
+        fw_args = ["--transport", "lcm", "--lcm-url", LCM_URL, "--quiet"] + \
+            ([] if args.realtime else ["--lockstep", "--lockstep-timeout", str(args.lockstep_timeout)])
         fw = FirmwareProcess(BIN / "exemplar-fw", fw_args, ns=ns, log_dir=out)
         lc = ns.lcm()
-        link = FirmwareLink(lc)
+        with ns.entered():
+            link = FirmwareLink(lc)
+            observer = BoxObserver(lc)
         link.wait_alive(timeout=5)
-        log(f"uploading the plan ({len(plan_bytes)} bytes) over LCM")
-        link.upload(plan_bytes)
-        link.command("load")
-        if args.box_kp >= 0 or args.box_kd >= 0 or args.joint_gain_scale >= 0:
-            link.command("set_gains", box_kp=args.box_kp, box_kd=args.box_kd, joint_gain_scale=args.joint_gain_scale)
-            log(f"gains: box kp {args.box_kp}, kd {args.box_kd}, joint gain scale {args.joint_gain_scale} (< 0: the plan's)")
-        sim_args = [str(BIN / "exemplar-sim"), "--lcm-url", LCM_URL, "--plan", str(out / "plan.bin"),
-                    "--target", str(args.target), "--brakes"] + ([] if args.realtime else ["--lockstep"])
+        sim_args = [str(BIN / "exemplar-sim"), "--lcm-url", LCM_URL, "--plan", str(first_posture),
+                    "--target", str(args.target), "--brakes"] + \
+            ([] if args.realtime else ["--lockstep", "--command-timeout-ms", str(int(args.lockstep_timeout * 1000))])
         if args.scenario:
             sim_args += ["--scenario", str(args.scenario)]
         with open(out / "sim.log", "w") as simlog:
             sim = ns.popen(sim_args, stdout=simlog, stderr=subprocess.STDOUT)
         procs.append(sim)
         link.wait_status(lambda s: s.joint_state_step >= 0, timeout=5, what="the first joint state reaching the firmware")
+        if args.perceive:
+            link.wait(lambda: len(observer.samples) >= args.perceive_samples, timeout=args.timeout,
+                      what=f"{args.perceive_samples} valid box_state_t samples from the vision node")
+            offsets = write_measured_scene(args.scene, observer.samples, out / "scene-measured.json")
+            log(f"box seen {offsets['along'] * 100:+.1f} cm along, {offsets['across'] * 100:+.1f} cm across, "
+                f"yaw {math.degrees(offsets['yaw']):+.1f} deg from where the scene expects it "
+                f"({offsets['samples']} samples): planning for it")
+            summary, plan_bytes, plan, duration = plan_for(args, out, plan_args + ["--scene", str(out / "scene-measured.json")])
+        log(f"uploading the plan ({len(plan_bytes)} bytes) over LCM")
+        link.upload(plan_bytes)
+        link.command("load")
+        if args.box_kp >= 0 or args.box_kd >= 0 or args.joint_gain_scale >= 0:
+            link.command("set_gains", box_kp=args.box_kp, box_kd=args.box_kd, joint_gain_scale=args.joint_gain_scale)
+            log(f"gains: box kp {args.box_kp}, kd {args.box_kd}, joint gain scale {args.joint_gain_scale} (< 0: the plan's)")
         link.command("arm")
         log("armed: approaching the plan's first posture")
         deadline = time.monotonic() + args.timeout
@@ -166,12 +225,14 @@ def run(args) -> int:
     np.savez(out / "run.npz", t_plan=plan.t, theta_plan=plan["box_theta"], force_plan=force_plan,
              t=truth["t"], theta=truth["theta"], force=np.linalg.norm(truth["hand_force"], axis=2),
              t_start=t_start, tumble_angle=tumble, title=np.array(f"{pathlib.Path(args.target).stem}: planned vs measured"))
-    subprocess.run([sys.executable, "-m", "exemplar.plot_run", str(out / "run.npz"), str(out / "planned-vs-measured.png")])
-    try:
-        subprocess.run([sys.executable, "-m", "exemplar.filmstrip", str(out / "run.lcm"), str(out / "filmstrip.png")],
-                       timeout=120)
-    except (subprocess.TimeoutExpired, FileNotFoundError):
-        pass
+    if args.plots:
+        log("drawing planned vs measured and the filmstrip")
+        subprocess.run([sys.executable, "-m", "exemplar.plot_run", str(out / "run.npz"), str(out / "planned-vs-measured.png")])
+        try:
+            subprocess.run([sys.executable, "-m", "exemplar.filmstrip", str(out / "run.lcm"), str(out / "filmstrip.png")],
+                           timeout=120)
+        except (subprocess.TimeoutExpired, FileNotFoundError):
+            pass
 
     wall = time.monotonic() - wall0
     measured_peak = float(np.linalg.norm(truth["hand_force"], axis=2).max())
@@ -202,6 +263,14 @@ def main(argv=None) -> int:
     ap.add_argument("--box-kp", type=float, default=-1.0, help="box servo kp override, N m/rad (< 0: the plan's)")
     ap.add_argument("--box-kd", type=float, default=-1.0, help="box servo kd override, N m s/rad (< 0: the plan's)")
     ap.add_argument("--joint-gain-scale", type=float, default=-1.0, help="multiplies the plan's joint gains (< 0: 1)")
+    ap.add_argument("--scene", default=str(ROOT / "data" / "scene.json"), help="the scene the box is expected in")
+    ap.add_argument("--no-perceive", dest="perceive", action="store_false",
+                    help="plan for the box where the scene expects it, not where the vision node sees it")
+    ap.add_argument("--perceive-samples", type=int, default=20, help="box_state_t samples averaged (60 Hz)")
+    ap.add_argument("--lockstep-timeout", type=float, default=2.0,
+                    help="s either side waits for the other in lockstep before stepping on its own (and faulting)")
+    ap.add_argument("--no-plots", dest="plots", action="store_false",
+                    help="no plots (the plan report's, planned vs measured, the filmstrip): for batches of trials")
     ap.add_argument("--plan-arg", action="append", help="extra argument passed to exemplar-plan plan")
     args = ap.parse_args(argv)
     try:

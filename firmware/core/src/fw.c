@@ -13,10 +13,12 @@ void fw_config_default(fw_config_t *c, const fw_robot_t *robot)
     c->joint_stale_cycles = 3;
     c->box_stale_ns = 100000000;
     c->approach_ns = 1000000000;
+    c->contact_ramp_ns = 100000000;
     c->safe_ramp_ns = 1000000000;
     c->position_margin = 0.02f;
     c->velocity_factor = 1.5f;
-    c->box_filter_tau_s = 0.02f;
+    c->box_alpha = 0.4f;
+    c->box_beta = 0.1f;
     c->scale_min = 0.0f;
     c->scale_max = 2.0f;
     c->gain_scale_max = 4.0f;
@@ -71,7 +73,7 @@ static uint32_t take_box(fw_t *fw, const fw_box_sample_t *b)
         fw->rx_errors++;
         return 0u;
     }
-    (void)fw_box_update(&fw->box, b, fw->cfg.box_filter_tau_s);
+    (void)fw_box_update(&fw->box, b, fw->cfg.box_alpha, fw->cfg.box_beta);
     return 0u;
 }
 
@@ -177,7 +179,16 @@ void fw_step(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out)
                                   fw->cfg.scale_min, fw->cfg.scale_max);
             }
         }
-        fw_joint_control(&fw->plan, &sp, fw->joint.q, fw->joint.qd, fw->gain_scale, bs.scale, &jo);
+        {
+            /* Soft start: the hands end the approach on the surface with no
+             * contact feedforward (ARMED); stepping it in at START made a hand
+             * that stood 1-2 mm off (vision noise in the plan's box pose) hit
+             * the box at 107 N in a seeded closed-loop trial. */
+            float contact = bs.scale;
+            if (fw->state == FW_STATE_RUNNING && fw->cfg.contact_ramp_ns > 0 && now - fw->state_t0_ns < fw->cfg.contact_ramp_ns)
+                contact *= (float)(now - fw->state_t0_ns) / (float)fw->cfg.contact_ramp_ns;
+            fw_joint_control(&fw->plan, &sp, fw->joint.q, fw->joint.qd, fw->gain_scale, contact, &jo);
+        }
         if (jo.over_limit) faults |= FW_FAULT_TORQUE_LIMIT;
         if (jo.non_finite || !isfinite(bs.scale)) faults |= FW_FAULT_NON_FINITE;
         for (j = 0; j < FW_MAX_JOINTS; ++j) {

@@ -27,10 +27,11 @@ typedef struct {
     int joint_stale_cycles;   /* fault when this many cycles pass without a new joint state (3) */
     int64_t box_stale_ns;     /* fault when the box sample is older than this (100 ms) */
     int64_t approach_ns;      /* ARMED: time to move from where the robot is to q(0) (1 s) */
+    int64_t contact_ramp_ns;  /* RUNNING: contact feedforward rises linearly over this from START (0.1 s) */
     int64_t safe_ramp_ns;     /* FAULT: hold torques ramp to 0 over this (1 s) */
     float position_margin;    /* rad: a joint is outside its limits beyond [lower - m, upper + m] (0.02) */
     float velocity_factor;    /* |qd| > factor * velocity limit is a fault (1.5) */
-    float box_filter_tau_s;   /* box rate low-pass time constant (0.02 s) */
+    float box_alpha, box_beta; /* box tracker gains (0.4, 0.1: box_estimator.h) */
     float scale_min;          /* force scale bounds (0, 2) */
     float scale_max;
     float gain_scale_max;     /* CMD_SET_GAINS joint_gain_scale accepted up to this (4) */
