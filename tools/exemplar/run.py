@@ -267,6 +267,9 @@ def main(argv=None) -> int:
     ap.add_argument("--no-perceive", dest="perceive", action="store_false",
                     help="plan for the box where the scene expects it, not where the vision node sees it")
     ap.add_argument("--perceive-samples", type=int, default=20, help="box_state_t samples averaged (60 Hz)")
+    ap.add_argument("--transport", choices=("lcm", "can"), default="lcm",
+                    help="the firmware's link to the drives, vision and host: LCM, or SocketCAN (vcan0..4; "
+                         "run it inside tests/vcan/run.sh where the kernel has no CAN)")
     ap.add_argument("--lockstep-timeout", type=float, default=2.0,
                     help="s either side waits for the other in lockstep before stepping on its own (and faulting)")
     ap.add_argument("--no-plots", dest="plots", action="store_false",
@@ -274,6 +277,10 @@ def main(argv=None) -> int:
     ap.add_argument("--plan-arg", action="append", help="extra argument passed to exemplar-plan plan")
     args = ap.parse_args(argv)
     try:
+        if args.transport == "can":
+            from exemplar import run_can  # the same loop with the firmware on SocketCAN (issue 7)
+
+            return run_can.run(args)
         return run(args)
     except RunError as e:
         print(f"exemplar run: {e}", file=sys.stderr)
