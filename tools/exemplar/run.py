@@ -207,9 +207,19 @@ def run(args) -> int:
         ns.close()
 
     truth_msgs, statuses = read_log(out / "run.lcm")
+    return judge(args, out, summary, plan, duration, truth_msgs, statuses, t_start_status * 1e-6, final_state, wall0)
+
+
+def judge(args, out: pathlib.Path, summary, plan, duration, truth_msgs, statuses, t_start_fallback, final_state,
+          wall0) -> int:
+    """The verdict from the truth (out/run.lcm's sim_truth_t) and the firmware's statuses (objects with
+    state, fault_bits, utime in simulated us, plan_time in s): run.npz, plots, result.json, the report;
+    0 on success, 1 on failure. t_start_fallback (s) if no status saw RUNNING."""
+    from exemplar import success
+
     truth = success.truth_arrays(truth_msgs)
     running = [s for s in statuses if s.state == 3]
-    t_start = (min(s.utime - s.plan_time * 1e6 for s in running) * 1e-6) if running else t_start_status * 1e-6
+    t_start = (min(s.utime - s.plan_time * 1e6 for s in running) * 1e-6) if running else t_start_fallback
     tumble = float(json.loads((out / "plan" / "regions.json").read_text())["target"]["tumble_angle"])
     demo = json.loads(pathlib.Path(args.demo).read_text())
     hands = [0 if c["hand"] == "right" else 1 for c in demo["contacts"]]
