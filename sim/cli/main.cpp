@@ -13,9 +13,13 @@
 
 #include <atomic>
 #include <csignal>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+
+#include <sched.h>
+#include <sys/mman.h>
 
 namespace {
 
@@ -42,6 +46,10 @@ int main(int argc, char** argv) {
     std::unique_ptr<TruthLog> log;
     if (!opt.log_truth.empty()) log = std::make_unique<TruthLog>(opt.log_truth);
     StatePublisher publisher(world, transport, opt.truth_every, std::move(log));
+    auto us = [](double s) { return s < 0 ? int64_t{-1} : static_cast<int64_t>(std::llround(s * 1e6)); };
+    publisher.set_outages(us(opt.stop_joint_state_at), us(opt.stop_vision_at));
+    if (opt.stop_joint_state_at >= 0) std::fprintf(stderr, "exemplar-sim: joint_state_t stops at %.3f s (fault injection)\n", opt.stop_joint_state_at);
+    if (opt.stop_vision_at >= 0) std::fprintf(stderr, "exemplar-sim: box_state_t stops at %.3f s (fault injection)\n", opt.stop_vision_at);
 
     const Eigen::Vector3d pivot = world.box().pivot_world();
     std::fprintf(stderr, "exemplar-sim: robot %s (%zu joints) at %s; box %s %.2f kg, pivot at (%.3f, %.3f, %.3f) m, theta %.3f rad\n",
@@ -60,6 +68,20 @@ int main(int argc, char** argv) {
 
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    if (!opt.loop.lockstep) {
+      // Real time: the drives' side must not miss a millisecond either (the
+      // firmware faults after 3 cycles without a joint state). SCHED_FIFO at
+      // 70, below the firmware's 80, when allowed; measured on this shared
+      // 2-vCPU machine: without it a real-time run faulted joint_stale in ARMED.
+      sched_param p{};
+      p.sched_priority = 70;
+      if (sched_setscheduler(0, SCHED_FIFO, &p) == 0) {
+        (void)mlockall(MCL_CURRENT | MCL_FUTURE);
+        std::fprintf(stderr, "exemplar-sim: real time with SCHED_FIFO 70\n");
+      } else {
+        std::fprintf(stderr, "exemplar-sim: real time without SCHED_FIFO (not permitted): deadlines may slip under load\n");
+      }
+    }
     SimLoop loop(world, publisher, transport, opt.loop, std::cerr);
     const LoopStats s = loop.run(g_stop);
     std::fprintf(stderr,

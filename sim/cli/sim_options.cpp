@@ -41,6 +41,13 @@ SimOptions parse_sim_options(int argc, char** argv) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--stepper", stepper, "ODE stepper: full (dWorldStep) or quick (dWorldQuickStep)")
       ->check(CLI::IsMember({"full", "quick"}))->capture_default_str();
+  app.add_option("--stop-joint-state-at", o.stop_joint_state_at,
+                 "fault injection: from this simulated time (s) on, publish no joint_state_t (the encoder link is cut); "
+                 "truth goes on")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--stop-vision-at", o.stop_vision_at,
+                 "fault injection: from this simulated time (s) on, publish no box_state_t (the tracker is lost)")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--brakes", o.loop.brakes,
                "start with every joint's holding brake on (the drives are off); the first TORQUE or SAFE command "
                "releases them, so a robot that waits in LIMP before it is armed does not sag");

@@ -19,6 +19,8 @@ struct SimOptions {
   std::string lcm_url;
   std::string log_truth;
   int truth_every = 1;
+  double stop_joint_state_at = -1;  // s simulated, < 0: never (fault injection)
+  double stop_vision_at = -1;       // s simulated, < 0: never
 };
 
 // Parses argv; on --help or a usage error prints and exits (0 / 2).

@@ -25,6 +25,12 @@ class StatePublisher {
   // for the wait for the first command; utime_override >= 0 restamps the joint state.
   void republish(int64_t utime_override = -1);
   const exemplar::joint_state_t& last_joint_state() const { return last_joint_state_; }
+  // Fault injection (simulated us, < 0: never): from these times on, no
+  // joint_state_t (the encoders' link is cut) or no box_state_t (vision lost).
+  void set_outages(int64_t joint_state_stop_us, int64_t vision_stop_us) {
+    joint_state_stop_us_ = joint_state_stop_us;
+    vision_stop_us_ = vision_stop_us;
+  }
 
  private:
   const SimWorld& world_;
@@ -36,6 +42,8 @@ class StatePublisher {
   exemplar::joint_state_t last_joint_state_{};
   exemplar::sim_truth_t last_truth_{};
   bool have_truth_ = false;
+  int64_t joint_state_stop_us_ = -1, vision_stop_us_ = -1;
+  bool joint_state_stopped_ = false;
 };
 
 }  // namespace exemplar::sim

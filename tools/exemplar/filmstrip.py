@@ -363,6 +363,8 @@ def parser():
     g = p.add_mutually_exclusive_group()
     g.add_argument("--every", type=float, help="seconds between frames (the paper: 0.33 and 0.67)")
     g.add_argument("--frames", type=int, default=8, help="number of frames over the log (default 8)")
+    p.add_argument("--start", type=float, help="first frame at this log time (s of sim_truth_t.utime; default: the log's first)")
+    p.add_argument("--end", type=float, help="last frame at or before this log time (s; default: the log's last)")
     p.add_argument("--robot", default=str(DEFAULT_ROBOT), help="the URDF the log was simulated with")
     p.add_argument("--azimuth", type=float, default=25.0, help="degrees from straight in front, toward the robot's left")
     p.add_argument("--elevation", type=float, default=12.0, help="degrees above the horizontal")
@@ -373,6 +375,12 @@ def draw(args):
     if args.every is not None and not args.every > 0:
         raise ValueError("--every must be positive")
     msgs = read_truth(args.log)
+    if args.start is not None or args.end is not None:
+        lo = -np.inf if args.start is None else args.start * 1e6
+        hi = np.inf if args.end is None else args.end * 1e6
+        msgs = [m for m in msgs if lo <= m.utime <= hi]
+        if not msgs:
+            raise ValueError(f"no sim_truth_t between {args.start} and {args.end} s")
     robot = Robot(args.robot)
     if msgs[0].num_joints != len(robot.actuated):
         raise ValueError(f"the log has {msgs[0].num_joints} joints, the robot {len(robot.actuated)}")

@@ -88,7 +88,9 @@ def plan_for(args, out: pathlib.Path, plan_args):
     from exemplar.plan_table import read_plan
 
     log(f"planning {args.demo} -> {args.target}")
-    summary = make_plan(args.demo, args.target, out, plan_args + ([] if args.plots else ["--no-plots"]))
+    # The report's JSON now, its plots after the run (they take ~3-10 s, while
+    # the lockstep loop would sit waiting for the plan).
+    summary = make_plan(args.demo, args.target, out, plan_args + ["--no-plots"])
     plan_bytes = (out / "plan.bin").read_bytes()
     plan = read_plan(plan_bytes)
     duration = plan.sample_count * plan.period_us * 1e-6 - plan.period_us * 1e-6
@@ -96,6 +98,19 @@ def plan_for(args, out: pathlib.Path, plan_args):
         log(f"  contact {c['name']}: {c['hand']} hand, edge {c['edge']} u={c['u']:.3f}, "
             f"peak planned force {c['peak_force']:.1f} N")
     return summary, plan_bytes, plan, duration
+
+
+def loop_timing(statuses) -> dict:
+    """The firmware's loop timing from its fw_status_t (every 100 ms: the
+    interval's mean period and worst period error; overruns over the run)."""
+    if not statuses:
+        return {"cycles": 0, "overruns": 0, "period_max_error_us_median": float("nan"),
+                "period_max_error_us_max": float("nan"), "period_mean_us_median": float("nan")}
+    errs = np.array([s.period_max_error_us for s in statuses if s.period_mean_us > 0] or [np.nan], float)
+    means = np.array([s.period_mean_us for s in statuses if s.period_mean_us > 0] or [np.nan], float)
+    return {"cycles": int(statuses[-1].cycles), "overruns": int(statuses[-1].overruns),
+            "period_max_error_us_median": float(np.median(errs)), "period_max_error_us_max": float(np.max(errs)),
+            "period_mean_us_median": float(np.median(means))}
 
 
 def read_log(path: pathlib.Path):
@@ -151,6 +166,7 @@ def run(args) -> int:
             ([] if args.realtime else ["--lockstep", "--command-timeout-ms", str(int(args.lockstep_timeout * 1000))])
         if args.scenario:
             sim_args += ["--scenario", str(args.scenario)]
+        sim_args += list(args.sim_arg or ())
         with open(out / "sim.log", "w") as simlog:
             sim = ns.popen(sim_args, stdout=simlog, stderr=subprocess.STDOUT)
         procs.append(sim)
@@ -236,17 +252,23 @@ def judge(args, out: pathlib.Path, summary, plan, duration, truth_msgs, statuses
              t=truth["t"], theta=truth["theta"], force=np.linalg.norm(truth["hand_force"], axis=2),
              t_start=t_start, tumble_angle=tumble, title=np.array(f"{pathlib.Path(args.target).stem}: planned vs measured"))
     if args.plots:
-        log("drawing planned vs measured and the filmstrip")
+        log("drawing the plan's report (regions, Fig 3 forces, joints), planned vs measured and the filmstrip")
+        for module, doc, png in (("plot_regions", "regions", "regions"), ("plot_forces", "forces", "fig3-forces"),
+                                 ("plot_joints", "joints", "joints")):
+            subprocess.run([sys.executable, "-m", f"exemplar.{module}", str(out / "plan" / f"{doc}.json"),
+                            str(out / "plan" / f"{png}.png")], capture_output=True)
         subprocess.run([sys.executable, "-m", "exemplar.plot_run", str(out / "run.npz"), str(out / "planned-vs-measured.png")])
         try:
-            subprocess.run([sys.executable, "-m", "exemplar.filmstrip", str(out / "run.lcm"), str(out / "filmstrip.png")],
-                           timeout=120)
+            # the frames from just before START to 1 s after the plan, like the paper's Fig 10
+            subprocess.run([sys.executable, "-m", "exemplar.filmstrip", str(out / "run.lcm"), str(out / "filmstrip.png"),
+                            "--start", f"{t_start - 0.2:.3f}", "--end", f"{t_start + duration + 1.0:.3f}"], timeout=120)
         except (subprocess.TimeoutExpired, FileNotFoundError):
             pass
 
     wall = time.monotonic() - wall0
     measured_peak = float(np.linalg.norm(truth["hand_force"], axis=2).max())
-    result = {"success": verdict.ok, "final_state": final_state, "wall_time_s": wall,
+    timing = loop_timing(statuses)
+    result = {"success": verdict.ok, "final_state": final_state, "wall_time_s": wall, "timing": timing,
               "plan": {"contacts": summary["contacts"], "psi": summary["psi"], "phi": summary["phi"],
                        "peak_planned_force": float(force_plan.max())},
               "measured": {"peak_hand_force": measured_peak, "final_theta_deg": math.degrees(truth["theta"][-1])},
@@ -255,6 +277,10 @@ def judge(args, out: pathlib.Path, summary, plan, duration, truth_msgs, statuses
     print(f"plan: feasible; contacts " + ", ".join(f"{c['name']} edge {c['edge']} u={c['u']:.3f}" for c in summary["contacts"]))
     print(f"peak hand force: planned {force_plan.max():.1f} N, measured {measured_peak:.1f} N")
     print(verdict.report())
+    if args.realtime:
+        print(f"firmware 1 kHz timer: {timing['cycles']} cycles, {timing['overruns']} deadline misses, period error "
+              f"per 100 ms: median of maxima {timing['period_max_error_us_median']:.0f} us, worst "
+              f"{timing['period_max_error_us_max']:.0f} us")
     print(f"firmware final state {final_state}; wall time {wall:.1f} s; outputs in {out}")
     print("SUCCESS" if verdict.ok else "FAILED")
     return 0 if verdict.ok else 1
@@ -284,6 +310,7 @@ def main(argv=None) -> int:
                     help="s either side waits for the other in lockstep before stepping on its own (and faulting)")
     ap.add_argument("--no-plots", dest="plots", action="store_false",
                     help="no plots (the plan report's, planned vs measured, the filmstrip): for batches of trials")
+    ap.add_argument("--sim-arg", action="append", help="extra argument passed to exemplar-sim (e.g. fault injection)")
     ap.add_argument("--plan-arg", action="append", help="extra argument passed to exemplar-plan plan")
     args = ap.parse_args(argv)
     try:
