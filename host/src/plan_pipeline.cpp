@@ -234,9 +234,16 @@ Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel
     tg.normals.push_back(plan.problem.target.inward_normal(ch.edge));
     plan.hand_of.push_back(demo.contacts[c].hand);
   }
+  // The plan's contact windows: each opens `contact_lead` before the
+  // demonstrated one (not before the start), so the hand is on the surface and
+  // pressing its preload when the demonstration says it touches. Measured in
+  // closed loop: with the windows as demonstrated, the press hand met the box
+  // 50-60 ms late (a 'left surface' failure on box-wide) and hit it at 55 N.
+  std::vector<DemoContact> windows = demo.contacts;
+  for (DemoContact& c : windows) c.t_on = std::max(demo.t.front(), c.t_on - opt.contact_lead);
   for (double t : tg.t) {
     std::vector<bool> a;
-    for (const DemoContact& c : demo.contacts) a.push_back(is_active(c, t));
+    for (const DemoContact& c : windows) a.push_back(is_active(c, t));
     tg.active.push_back(a);
   }
   stage("retiming");
@@ -279,9 +286,9 @@ Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel
     for (size_t c = 0; c < demo.contacts.size(); ++c) {
       const Vec2 rel = rotate(tg.points[c] - tg.object->pivot(), tg.theta[k]);
       const Vec2 outward = -rotate(tg.normals[c], tg.theta[k]);
-      const double off = radius + standoff(demo.contacts[c], tg.t[k], opt);
+      const double off = radius + standoff(windows[c], tg.t[k], opt);
       const Eigen::Vector3d p = scene.to_world(rel + off * outward, demo.contacts[c].lateral * depth_scale);
-      const bool carried = opt.carry_hands && is_active(demo.contacts[c], tg.t[k]);
+      const bool carried = opt.carry_hands && is_active(windows[c], tg.t[k]);
       const Eigen::Vector3d normal = scene.dir_to_world(outward).normalized();
       if (plan.hand_of[c] == 0) {
         targets[k].right = p, targets[k].right_active = true, targets[k].right_carried = carried, targets[k].right_normal = normal;

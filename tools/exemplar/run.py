@@ -74,9 +74,10 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float = 0.03
         if c["name"] in starting:
             e = vertices[(c["edge"] + 1) % len(vertices)] - vertices[c["edge"]]
             push += np.array([e[1], -e[0]]) / np.linalg.norm(e)  # outward normal of a CCW polygon's edge
+    push[1] = 0.0  # along the table only: the box stands on it
     if np.linalg.norm(push) > 0:
         push *= margin / np.linalg.norm(push)
-        scene["pivot"] = list(np.array(scene["pivot"]) + push[0] * np.array(scene["plane_x"]) + push[1] * np.array(scene["up"]))
+        scene["pivot"] = list(np.array(scene["pivot"]) + push[0] * np.array(scene["plane_x"]))
     path = out / "scene-first-posture.json"
     path.write_text(json.dumps(scene, indent=1) + "\n")
     make_plan(args.demo, args.target, out, plan_args + ["--scene", str(path)], name="first-posture", report=False)

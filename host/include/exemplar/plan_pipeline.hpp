@@ -30,6 +30,7 @@ struct PlanOptions {
   Select select = Select::Nearest;
   double clearance = 0.06;      // m: hand stand-off from its contact while inactive
   double approach = 0.4;        // s: time to close that stand-off before activation
+  double contact_lead = 0.1;    // s: a plan's contact opens this much before the demonstrated one
   // force/torque ratio uses |tau| >= this * m g ell. It bounds the box servo's
   // authority where the planned hand torque crosses zero (the critical point):
   // at 0.05 a 1 deg error there swung the force scale from 0 to 2 within 20 ms
