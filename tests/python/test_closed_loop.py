@@ -118,7 +118,7 @@ def test_vision_stopping_makes_the_firmware_hold(repo_root, tmp_path):
 
 def test_a_corrupt_plan_upload_is_never_armed(repo_root, tmp_path, ns):
     """The real firmware and simulator and lcm-logger; one byte of the plan flipped in flight."""
-    from exemplar.netns import LCM_URL
+    from exemplar.netns import LCM_URL, lcm_tool
 
     out = tmp_path / "corrupt"
     out.mkdir()
@@ -128,7 +128,7 @@ def test_a_corrupt_plan_upload_is_never_armed(repo_root, tmp_path, ns):
     good = plan.read_bytes()
     bad = bytearray(good)
     bad[len(bad) // 2] ^= 0x10
-    logger = ns.popen([str(repo_root / ".venv/bin/lcm-logger"), "--lcm-url", LCM_URL, "-f", str(out / "run.lcm")],
+    logger = ns.popen([lcm_tool("lcm-logger"), "--lcm-url", LCM_URL, "-f", str(out / "run.lcm")],
                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     fw = FirmwareProcess(repo_root / "build/bin/exemplar-fw", ["--transport", "lcm", "--lcm-url", LCM_URL, "--lockstep",
                                                               "--quiet"], ns=ns, log_dir=out)

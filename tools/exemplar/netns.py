@@ -31,6 +31,19 @@ import sys
 import threading
 
 LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
+
+
+def lcm_tool(name: str) -> str:
+    """The LCM wheel's own binary (lcm-logger, lcm-gen, ...), not the .venv/bin
+    console script: that is a Python wrapper that runs the binary as its child,
+    so terminating it left the binary running (measured: 214 lcm-logger
+    processes left behind by a day of closed-loop runs)."""
+    import lcm
+
+    path = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(lcm.__file__))), "bin", name)
+    if not os.path.exists(path):
+        raise NetnsError(f"{name} not found in the LCM wheel ({path})")
+    return path
 CLONE_NEWNET = 0x40000000
 _SETUP = "ip link set lo up && ip route add 224.0.0.0/4 dev lo && echo ready && exec sleep 2147483647"
 

@@ -30,7 +30,6 @@ import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BIN = ROOT / "build" / "bin"
-VENV_BIN = pathlib.Path(sys.executable).parent
 
 
 def log(msg: str) -> None:
@@ -131,7 +130,7 @@ def read_log(path: pathlib.Path):
 def run(args) -> int:
     from exemplar import success
     from exemplar.fw_upload import FirmwareLink, FirmwareProcess, STATES
-    from exemplar.netns import LCM_URL, NetNamespace
+    from exemplar.netns import LCM_URL, NetNamespace, lcm_tool
     from exemplar.perceive import BoxObserver, write_measured_scene
 
     wall0 = time.monotonic()
@@ -149,7 +148,7 @@ def run(args) -> int:
     ns = NetNamespace()
     procs = []
     try:
-        logger = ns.popen([str(VENV_BIN / "lcm-logger"), "--lcm-url", LCM_URL, "-f", str(out / "run.lcm")],
+        logger = ns.popen([lcm_tool("lcm-logger"), "--lcm-url", LCM_URL, "-f", str(out / "run.lcm")],
                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         procs.append(logger)
         # Lockstep waits long for the other side: a 100 ms stall of a process on
