@@ -31,6 +31,7 @@ bench: build
 	@$(BUILD)/bin/exemplar-bench-plan
 	@$(BUILD)/bin/exemplar-bench-fw
 	@$(BUILD)/bin/exemplar-bench-sim
+	@$(PY) -m exemplar.bench_closed_loop
 	@$(PY) -m exemplar.can_bench
 	@$(PY) -m exemplar.can_fw_bench
 	@sim/bench/bench_sim_can.sh
