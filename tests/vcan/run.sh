@@ -103,7 +103,7 @@ for i in "${!rw[@]}"; do
 done
 [[ $rwlist == *" "* || $res == *" "* ]] && cannot "paths with spaces are not supported for --rw"
 
-"$qemu" -M microvm,accel=tcg -cpu max -smp "${EXEMPLAR_VCAN_SMP:-2}" -m 2048 \
+"$qemu" -M microvm,accel=tcg -cpu "${EXEMPLAR_VCAN_CPU:-max}" -smp "${EXEMPLAR_VCAN_SMP:-2}" -m 2048 \
   -nodefaults -no-user-config -nographic -no-reboot \
   -kernel "$KERNEL" -initrd "$INITRD" \
   -append "console=ttyS0 quiet loglevel=3 tsc=reliable tsc_early_khz=$TSC_KHZ panic=-1 vcan_res=$res vcan_rw=$rwlist" \
