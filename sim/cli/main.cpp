@@ -91,6 +91,9 @@ int main(int argc, char** argv) {
                  s.wall_seconds > 0 ? static_cast<double>(s.steps) / s.wall_seconds : 0.0,
                  static_cast<long long>(s.limp_episodes), static_cast<long long>(s.stale_commands),
                  static_cast<long long>(s.bad_commands), static_cast<long long>(transport.rx_errors()));
+    if (!opt.loop.lockstep)
+      std::fprintf(stderr, "exemplar-sim: real time: %lld steps more than 1 ms late, the latest %.3f ms\n",
+                   static_cast<long long>(s.late_steps), static_cast<double>(s.max_lateness_us) * 1e-3);
     if (!transport.counters().empty()) std::fprintf(stderr, "exemplar-sim: %s\n", transport.counters().c_str());
     return 0;
   } catch (const std::exception& e) {

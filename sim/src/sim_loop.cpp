@@ -204,6 +204,9 @@ void SimLoop::run_real_time(const std::atomic<bool>& stop) {
       }
       bool limp = true;
       const Eigen::VectorXd tau = fresh ? torques(latest, &limp) : Eigen::VectorXd::Zero(static_cast<Eigen::Index>(world_.robot().dof()));
+      const int64_t lateness = now - next_tick;
+      if (lateness > kTickUs) ++stats_.late_steps;
+      stats_.max_lateness_us = std::max(stats_.max_lateness_us, lateness);
       step(tau, limp || !fresh);
       next_tick += kTickUs;
       if (now_us() - next_tick > 50 * kTickUs) next_tick = now_us();

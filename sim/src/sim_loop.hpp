@@ -45,6 +45,9 @@ struct LoopStats {
   int64_t stale_commands = 0;    // lockstep: answers to an earlier step, ignored
   int64_t bad_commands = 0;      // wrong joint count, non-finite torque, answers to a future step
   double wall_seconds = 0;
+  // Real time: how late the physics steps started against their 1 kHz ticks.
+  int64_t late_steps = 0;        // steps more than one tick late
+  int64_t max_lateness_us = 0;
 };
 
 class SimLoop {

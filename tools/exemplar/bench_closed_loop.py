@@ -53,7 +53,8 @@ def main(argv=None) -> int:
             best, worst = max(rates), min(rates)
             print(f"closed loop (lockstep): 10 simulated s take {10000 / best:.2f} s wall at best, {10000 / worst:.2f} s "
                   f"at worst over {len(rates)} runs (goal < 2 s: {'met' if 10000 / best < 2 else 'NOT met'})")
-        result, _ = one_run(pathlib.Path(tmp) / "realtime", "--realtime")
+        # 10 stale cycles allowed, as in tests/python/test_closed_loop.py (host stalls of 2-5 ms)
+        result, _ = one_run(pathlib.Path(tmp) / "realtime", "--realtime", "--fw-arg=--joint-stale-cycles", "--fw-arg=10")
         t = result.get("timing", {})
         print(f"closed loop (real time): {t.get('cycles', 0)} firmware cycles at 1 kHz, {t.get('overruns', 0)} deadline "
               f"misses, period error per 100 ms: median of maxima {t.get('period_max_error_us_median', float('nan')):.0f} us, "

@@ -22,6 +22,7 @@ import json
 import math
 import os
 import pathlib
+import re
 import subprocess
 import sys
 import time
@@ -155,7 +156,7 @@ def run(args) -> int:
         # this shared machine made the simulator go limp mid-tumble in a trial.
         fw_args = ["--transport", "lcm", "--lcm-url", LCM_URL, "--quiet"] + \
             ([] if args.realtime else ["--lockstep", "--lockstep-timeout", str(args.lockstep_timeout)])
-        fw = FirmwareProcess(BIN / "exemplar-fw", fw_args, ns=ns, log_dir=out)
+        fw = FirmwareProcess(BIN / "exemplar-fw", fw_args + list(args.fw_arg or ()), ns=ns, log_dir=out)
         lc = ns.lcm()
         with ns.entered():
             link = FirmwareLink(lc)
@@ -268,6 +269,10 @@ def judge(args, out: pathlib.Path, summary, plan, duration, truth_msgs, statuses
     wall = time.monotonic() - wall0
     measured_peak = float(np.linalg.norm(truth["hand_force"], axis=2).max())
     timing = loop_timing(statuses)
+    late = re.search(r"real time: (\d+) steps more than 1 ms late, the latest ([\d.]+) ms",
+                     (out / "sim.log").read_text() if (out / "sim.log").exists() else "")
+    if late:
+        timing["sim_late_steps"], timing["sim_max_lateness_ms"] = int(late[1]), float(late[2])
     result = {"success": verdict.ok, "final_state": final_state, "wall_time_s": wall, "timing": timing,
               "plan": {"contacts": summary["contacts"], "psi": summary["psi"], "phi": summary["phi"],
                        "peak_planned_force": float(force_plan.max())},
@@ -280,7 +285,9 @@ def judge(args, out: pathlib.Path, summary, plan, duration, truth_msgs, statuses
     if args.realtime:
         print(f"firmware 1 kHz timer: {timing['cycles']} cycles, {timing['overruns']} deadline misses, period error "
               f"per 100 ms: median of maxima {timing['period_max_error_us_median']:.0f} us, worst "
-              f"{timing['period_max_error_us_max']:.0f} us")
+              f"{timing['period_max_error_us_max']:.0f} us"
+              + (f"; simulator: {timing['sim_late_steps']} steps > 1 ms late, worst {timing['sim_max_lateness_ms']:.1f} ms"
+                 if "sim_late_steps" in timing else ""))
     print(f"firmware final state {final_state}; wall time {wall:.1f} s; outputs in {out}")
     print("SUCCESS" if verdict.ok else "FAILED")
     return 0 if verdict.ok else 1
@@ -311,6 +318,7 @@ def main(argv=None) -> int:
     ap.add_argument("--no-plots", dest="plots", action="store_false",
                     help="no plots (the plan report's, planned vs measured, the filmstrip): for batches of trials")
     ap.add_argument("--sim-arg", action="append", help="extra argument passed to exemplar-sim (e.g. fault injection)")
+    ap.add_argument("--fw-arg", action="append", help="extra argument passed to exemplar-fw")
     ap.add_argument("--plan-arg", action="append", help="extra argument passed to exemplar-plan plan")
     args = ap.parse_args(argv)
     try:

@@ -39,6 +39,8 @@ static void usage(FILE *f)
             "                       file (default %s)\n"
             "  --joints N           the robot's actuated joints (default %d)\n"
             "  --approach S         ARMED: seconds to move to the plan's first pose (default 1)\n"
+            "  --joint-stale-cycles N  cycles in a row without a joint state that fault the\n"
+            "                       loop (default 3)\n"
             "  --lockstep-timeout S lockstep: without a joint state for S seconds while\n"
             "                       driving, step on the timer (faults follow) (default 0.5)\n"
             "  --no-realtime        do not try SCHED_FIFO / mlockall\n"
@@ -69,6 +71,7 @@ int fw_parse_options(int argc, char **argv, fw_options_t *o)
     o->robot_urdf = EXEMPLAR_FW_DEFAULT_URDF;
     o->joints = EXEMPLAR_FW_ROBOT_JOINTS;
     o->approach_s = 1.0;
+    o->joint_stale_cycles = 3;
     o->lockstep_timeout_s = 0.5;
     o->can_ifs = "vcan0,vcan1,vcan2,vcan3,vcan4";
     o->can_step_timeout_s = 0.05;
@@ -103,6 +106,10 @@ int fw_parse_options(int argc, char **argv, fw_options_t *o)
             ++i;
         } else if (!strcmp(a, "--approach")) {
             if (!number(a, next, 0.0, 60.0, &o->approach_s)) return 2;
+            ++i;
+        } else if (!strcmp(a, "--joint-stale-cycles")) {
+            if (!number(a, next, 1.0, 1000.0, &v)) return 2;
+            o->joint_stale_cycles = (int)v;
             ++i;
         } else if (!strcmp(a, "--lockstep-timeout")) {
             if (!number(a, next, 0.001, 3600.0, &o->lockstep_timeout_s)) return 2;
