@@ -37,9 +37,11 @@ import json
 import math
 import os
 import pathlib
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 import types
 
@@ -191,6 +193,27 @@ class CanHost:
         return {"frames": up.sent_frames, "resends": up.resends, "seconds": time.monotonic() - t0}
 
 
+def cpu_seconds(p) -> float | None:
+    """User + system CPU time of a running child (from /proc), s."""
+    try:
+        f = pathlib.Path(f"/proc/{p.pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def wait_quiet(path: pathlib.Path, quiet_s=1.0, cap_s=120.0):
+    """Until the file stops growing for quiet_s (candump under TCG lags the buses by seconds)."""
+    end, size, t_size = time.monotonic() + cap_s, -1, time.monotonic()
+    while time.monotonic() < end:
+        n = path.stat().st_size if path.exists() else 0
+        if n != size:
+            size, t_size = n, time.monotonic()
+        elif time.monotonic() - t_size >= quiet_s:
+            return
+        time.sleep(0.2)
+
+
 def _stop(p, timeout=10.0):
     if p.poll() is None:
         p.send_signal(signal.SIGTERM)
@@ -234,15 +257,22 @@ def run(args) -> int:
     mark = lambda name: phases.__setitem__(name, round(time.monotonic() - wall0, 2))  # noqa: E731
     stall = float(args.timeout)
     can_if = ",".join(ifaces)
-    truth_log = out / "run.lcm"
-    truth_log.unlink(missing_ok=True)
+    # candump -L and the truth log go to a local scratch folder and are moved into OUT at the
+    # end: in the VM OUT is a 9p share, and candump, which flushes every frame, spent ~285 us
+    # of CPU per frame writing there (as much CPU as the simulator) against ~1 us on tmpfs
+    scratch = pathlib.Path(tempfile.mkdtemp(prefix="exemplar-run-can-"))
+    truth_log, dump_log = scratch / "run.lcm", scratch / "candump.log"
+    for f in ("run.lcm", "candump.log"):
+        (out / f).unlink(missing_ok=True)
     procs, logs, host = {}, [], None
     try:
-        dump_f = open(out / "candump.log", "w")
+        dump_f = open(dump_log, "w")
         logs.append(dump_f)
-        # -r: a big receive buffer, candump is slow under TCG
-        procs["candump"] = (subprocess.Popen(["candump", "-L", "-r", "8388608", *ifaces], stdout=dump_f,
-                                             stderr=subprocess.DEVNULL), out / "candump.log")
+        # -r: a big receive buffer, and a higher priority where allowed (root, as in the VM):
+        # under TCG candump falls behind the buses by thousands of frames otherwise
+        nice = ["nice", "-n", "-5"] if os.geteuid() == 0 else []
+        procs["candump"] = (subprocess.Popen([*nice, "candump", "-L", "-r", "33554432", *ifaces], stdout=dump_f,
+                                             stderr=subprocess.DEVNULL), dump_log)
         fw_log = open(out / "fw.log", "w")
         logs.append(fw_log)
         # Lockstep waits long for the other side (a stalled vCPU under TCG, a loaded host);
@@ -318,7 +348,10 @@ def run(args) -> int:
         final_state = STATE_NAMES.get(host.status.state, "?")
         mark("settled")
     finally:
-        rcs = {}
+        rcs, cpu = {}, {}
+        for name in ("exemplar-sim", "exemplar-fw", "candump"):
+            if name in procs:
+                cpu[name] = cpu_seconds(procs[name][0])
         for name in ("exemplar-sim", "exemplar-fw"):
             if name in procs:
                 rcs[name] = _stop(procs[name][0])
@@ -326,10 +359,16 @@ def run(args) -> int:
             host.pump(0.1)
             host.close()
         if "candump" in procs:
-            time.sleep(0.5)  # candump (slow under TCG) writes what is still queued
+            dump_f.flush()
+            wait_quiet(dump_log)  # candump writes what is still queued in its sockets
             rcs["candump"] = _stop(procs["candump"][0])
         for f in logs:
             f.close()
+        for f in (truth_log, dump_log):
+            if f.exists():
+                shutil.move(str(f), str(out / f.name))
+        shutil.rmtree(scratch, ignore_errors=True)
+    truth_log = out / "run.lcm"
 
     truth_msgs, _ = read_log(truth_log)
     statuses = host.statuses
@@ -344,7 +383,7 @@ def run(args) -> int:
            "fault_node": statuses[-1].fault_node if statuses else None,
            "rx_errors": statuses[-1].rx_errors if statuses else None,
            "can_tx_dropped": statuses[-1].can_tx_dropped if statuses else None,
-           "phases_wall_s": phases, "exit_codes": rcs, "vm": os.environ.get("EXEMPLAR_VCAN_VM") == "1"}
+           "phases_wall_s": phases, "cpu_s": {**cpu, "host (python)": round(sum(os.times()[:2]), 2)}, "exit_codes": rcs, "vm": os.environ.get("EXEMPLAR_VCAN_VM") == "1"}
     if not can["vm"] or os.environ.get("EXEMPLAR_CAN_DECODE") == "1":
         can["decode"] = decode_candump(out)
     result = json.loads((out / "result.json").read_text())

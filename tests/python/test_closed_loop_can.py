@@ -1,0 +1,159 @@
+"""The closed loop over CAN (issue 7): the success test of the LCM closed loop
+(test_closed_loop.py) with the firmware and the simulator on SocketCAN, on the
+example box and the 0.30 x 0.52 m box, with the same success criteria.
+
+One tests/vcan/run.sh boot (a QEMU/TCG VM on a kernel without vcan, else a
+network namespace) with ten vcan buses runs both closed loops at once, each
+`python -m exemplar.run DEMO TARGET --transport can` (tools/exemplar/run_can.py)
+on its own five buses: the real exemplar-fw --transport can --lockstep, the
+real exemplar-sim --transport can --lockstep --brakes playing the 17 drives and
+the vision node, the host measuring the box from BOX_STATE frames, uploading
+the plan by the CAN block transfer and commanding by FW_COMMAND / FW_STATUS, a
+candump log of the five buses. The tests judge result.json (the simulator's
+truth, exemplar.success) and decode the candump logs on the host with
+exemplar.can_decode (Python under TCG decodes ~1000 frames/s; a run has ~160 000).
+
+-cpu Nehalem: QEMU 7.2's TCG emulates the AVX2/FMA code glibc picks under
+-cpu max slowly; the loop runs ~1.6x faster without it (tests/vcan/README.md).
+Never skipped: if the VM or the namespace cannot be had, the fixture fails with
+run.sh's reason."""
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+RUN = ROOT / "tests" / "vcan" / "run.sh"
+BIN = ROOT / "build" / "bin"
+TARGETS = ["box-example", "box-30x52"]
+CHECKS = {"final angle", "at rest", "hand slip", "hand left surface", "force bound", "torque at limit",
+          "firmware faults"}
+JOINTS = ["waist_yaw", "waist_pitch", "waist_roll", "r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw",
+          "r_elbow", "r_wrist_yaw", "r_wrist_pitch", "r_wrist_roll", "l_shoulder_pitch", "l_shoulder_roll",
+          "l_shoulder_yaw", "l_elbow", "l_wrist_yaw", "l_wrist_pitch", "l_wrist_roll"]
+BUSES = ["TORSO", "R_SHOULDER", "R_FOREARM", "L_SHOULDER", "L_FOREARM"]
+
+
+def guest_script(d: pathlib.Path) -> str:
+    lines = [f"cd {ROOT}"]
+    for i, t in enumerate(TARGETS):
+        ifs = ",".join(f"vcan{5 * i + b}" for b in range(5))
+        lines.append(f"EXEMPLAR_CAN_IF={ifs} {sys.executable} -m exemplar.run {ROOT}/data/demonstration.json "
+                     f"{ROOT}/data/targets/{t}.json --transport can --no-plots --lockstep-timeout 10 "
+                     f"--out {d}/{t} > {d}/{t}.out 2>&1 &")
+        lines.append(f"p{i}=$!")
+    for i, t in enumerate(TARGETS):
+        lines.append(f"wait $p{i}; echo $? > {d}/{t}.rc")
+    return "\n".join(lines) + "\n"
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    for exe in ("exemplar-fw", "exemplar-sim", "exemplar-plan"):
+        if not (BIN / exe).is_file():
+            pytest.fail(f"{BIN / exe} is missing: build with `make` first", pytrace=False)
+    if not shutil.which("candump"):
+        pytest.fail("candump not found: install can-utils (tools/apt-packages.txt)", pytrace=False)
+    d = tmp_path_factory.mktemp("closed-loop-can")
+    (d / "guest.sh").write_text(guest_script(d))
+    t0 = time.monotonic()
+    r = subprocess.run([str(RUN), "--buses", "10", "--rw", str(d), "--timeout", "600", "--", "bash", str(d / "guest.sh")],
+                       capture_output=True, text=True, timeout=660,
+                       env={**os.environ, "EXEMPLAR_VCAN_CPU": os.environ.get("EXEMPLAR_VCAN_CPU", "Nehalem"),
+                            "EXEMPLAR_VCAN_TIMES": "1"})
+    wall = time.monotonic() - t0
+    outs = {t: (d / f"{t}.out").read_text() if (d / f"{t}.out").exists() else "(no output)" for t in TARGETS}
+    if r.returncode != 0 or not all((d / f"{t}.rc").exists() for t in TARGETS):
+        pytest.fail(f"tests/vcan/run.sh (closed loop over CAN) exited {r.returncode}:\n{r.stdout}\n{r.stderr}\n"
+                    + "\n".join(f"--- {t}:\n{o[-3000:]}" for t, o in outs.items()), pytrace=False)
+    # decode both candump logs on the host, at once; the second run's buses vcan5..9 are
+    # renamed vcan0..4 first, so can_decode checks every frame is on its DBC bus
+    decs = {}
+    for i, t in enumerate(TARGETS):
+        log = d / t / "candump.log"
+        if i:
+            text = log.read_text()
+            log = d / t / "candump-vcan0-4.log"
+            log.write_text(re.sub(r" vcan(\d+) ", lambda m: f" vcan{int(m.group(1)) - 5 * i} ", text))
+        decs[t] = subprocess.Popen([sys.executable, "-m", "exemplar.can_decode", str(log)],
+                                   stdout=open(d / t / "candump.txt", "w"), stderr=subprocess.PIPE, text=True)
+    for t, p in decs.items():
+        _, err = p.communicate(timeout=120)
+        (d / t / "candump.decode.txt").write_text(f"exit {p.returncode}\n{err}")
+    print(f"\nclosed loop over CAN, {', '.join(TARGETS)} in one boot: {wall:.0f} s wall\n{r.stderr[-400:]}")
+    for t in TARGETS:
+        print(f"--- {t}\n" + "\n".join(outs[t].splitlines()[-14:]))
+    return d
+
+
+def result(out, target):
+    p = out / target / "result.json"
+    assert p.exists(), f"{target}: no result.json; exit {(out / f'{target}.rc').read_text().strip()}:\n" \
+                       + (out / f"{target}.out").read_text()[-3000:]
+    return json.loads(p.read_text())
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_the_task_succeeds_over_can(out, target):
+    rc = int((out / f"{target}.rc").read_text())
+    res = result(out, target)
+    failed = {k: c for k, c in res["checks"].items() if not c["ok"]}
+    assert rc == 0 and res["success"], f"{target}: exit {rc}, failed {failed}\n" + (out / f"{target}.out").read_text()[-2000:]
+    assert set(res["checks"]) == CHECKS  # the same criteria as over LCM (exemplar.success)
+    assert all(c["ok"] for c in res["checks"].values())
+    assert res["checks"]["final angle"]["value"] <= 3.0 and res["checks"]["hand slip"]["value"] <= 0.01
+    assert res["checks"]["firmware faults"]["value"] == 0
+    assert res["final_state"] == "DONE"
+    can = res["can"]
+    assert can["interfaces"] == [f"vcan{5 * TARGETS.index(target) + b}" for b in range(5)]
+    assert can["rx_errors"] == 0 and can["can_tx_dropped"] == 0 and can["fault_node"] == 0
+    # the box was measured from BOX_STATE frames and the plan went over CAN in 60-byte frames
+    assert can["box_state_frames"] >= 20
+    assert can["upload"]["frames"] == -(-(out / target / "plan.bin").stat().st_size // 60)
+    print(f"\n{target}: {can['lockstep_steps']} steps at {can['steps_per_s']:.0f} steps/s "
+          f"({can['wall_s_per_sim_s']:.1f} s wall per simulated s); phases {can['phases_wall_s']}")
+
+
+def frames(out, target):
+    return (out / target / "candump.txt").read_text().splitlines()
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_the_candump_log_decodes_with_the_dbc(out, target):
+    dec = (out / target / "candump.decode.txt").read_text()
+    assert dec.startswith("exit 0\n"), dec
+    m = re.search(r"(\d+) frames: (\d+) decoded, 0 unknown id, 0 bad length, 0 on a wrong bus, 0 error frames", dec)
+    assert m and m.group(1) == m.group(2), dec
+    assert int(m.group(1)) > 50_000, dec
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_servo_frames_drive_torque_and_every_drive_answers(out, target):
+    from exemplar.plan_table import read_plan
+
+    plan = read_plan((out / target / "plan.bin").read_bytes())
+    lines = frames(out, target)
+    # under command: the approach (1 s), the plan, the settle time (1 s and more), all in TORQUE
+    torque_steps = int(1000 * (1.0 + (plan.sample_count - 1) * plan.period_us * 1e-6 + 1.0))
+    for bus in BUSES:
+        servo = [ln for ln in lines if f" SERVO_{bus} " in ln]
+        torque = sum("mode=TORQUE" in ln for ln in servo)
+        limp = sum("mode=LIMP" in ln for ln in servo)
+        assert torque >= 0.95 * torque_steps, (bus, torque, torque_steps)
+        assert limp > 0, bus  # IDLE before ARM: limp
+    counts = {j: sum(f" {j.upper()}_FEEDBACK " in ln for ln in lines) for j in JOINTS}
+    assert all(n >= torque_steps for n in counts.values()), counts
+    # every drive, every step (candump under TCG may lose a few frames: 1 %)
+    assert max(counts.values()) - min(counts.values()) <= 0.01 * max(counts.values()), counts
+    # the host's side: UPLOAD_ACK COMPLETE, the commands, the firmware reaching DONE
+    assert any(" UPLOAD_ACK " in ln and "status=COMPLETE" in ln for ln in lines)
+    assert sum(" FW_COMMAND " in ln for ln in lines) >= 3
+    assert any(" FW_STATUS " in ln and "state=DONE" in ln for ln in lines)
