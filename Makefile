@@ -35,6 +35,7 @@ bench: build
 	@$(PY) -m exemplar.can_bench
 	@$(PY) -m exemplar.can_fw_bench
 	@sim/bench/bench_sim_can.sh
+	@$(PY) -m exemplar.run_can --bench
 
 clean:
 	rm -rf $(BUILD) out

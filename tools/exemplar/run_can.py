@@ -377,7 +377,7 @@ def run(args) -> int:
                running[0].utime * 1e-6 if running else 0.0, final_state, wall0)
 
     steps_per_s = (c_steps1 - c_steps0) / max(t_steps1 - t_steps0, 1e-9)
-    can = {"interfaces": ifaces, "upload": upload, "statuses": len(statuses),
+    can = {"interfaces": ifaces, "upload": upload, "plan_duration_s": duration, "statuses": len(statuses),
            "box_state_frames": host.box_frames, "lockstep_steps": c_steps1 - c_steps0,
            "steps_per_s": steps_per_s, "wall_s_per_sim_s": 1.0 / (steps_per_s * PERIOD_S),
            "fault_node": statuses[-1].fault_node if statuses else None,
@@ -395,3 +395,42 @@ def run(args) -> int:
           + (f" (decoded: {can['decode']['summary']})" if "decode" in can else
              " (decode it on the host: python -m exemplar.can_decode)"))
     return rc
+
+
+def bench(argv=None) -> int:
+    """`make bench`: one closed loop over CAN inside tests/vcan/run.sh (five buses), its lockstep
+    rate and wall time per simulated second, overall and while the plan runs."""
+    import argparse
+
+    from exemplar.run import ROOT
+
+    ap = argparse.ArgumentParser(prog="python -m exemplar.run_can", description=bench.__doc__.split("\n")[0])
+    ap.add_argument("--bench", action="store_true", required=True)
+    ap.add_argument("--target", default=str(ROOT / "data" / "targets" / "box-example.json"))
+    a = ap.parse_args(argv)
+    cpu = os.environ.get("EXEMPLAR_VCAN_CPU", "Nehalem")
+    with tempfile.TemporaryDirectory(prefix="run-can-bench-") as d:
+        t0 = time.monotonic()
+        r = subprocess.run([str(ROOT / "tests" / "vcan" / "run.sh"), "--buses", "5", "--rw", d, "--timeout", "600", "--",
+                            sys.executable, "-m", "exemplar.run", str(ROOT / "data" / "demonstration.json"), a.target,
+                            "--transport", "can", "--no-plots", "--lockstep-timeout", "10", "--out", f"{d}/run"],
+                           capture_output=True, text=True, timeout=700,
+                           env={**os.environ, "EXEMPLAR_VCAN_CPU": cpu, "EXEMPLAR_VCAN_TIMES": "1"})
+        wall = time.monotonic() - t0
+        p = pathlib.Path(d) / "run" / "result.json"
+        res = json.loads(p.read_text()) if p.exists() else None
+    if res is None or "can" not in res:
+        print(f"closed loop over CAN: NOT MEASURED (tests/vcan/run.sh exit {r.returncode}):\n{r.stdout[-2000:]}{r.stderr[-2000:]}")
+        return 1
+    c, ph = res["can"], res["can"]["phases_wall_s"]
+    where = f"QEMU/TCG VM, -cpu {cpu}" if c["vm"] else "network namespace"
+    plan_s = ph["done"] - ph["started"]
+    print(f"Closed loop over CAN ({where}; {pathlib.Path(a.target).stem}, {'SUCCESS' if res['success'] else 'FAILED'}): "
+          f"{c['lockstep_steps']} lockstep steps at {c['steps_per_s']:.0f} steps/s = {c['wall_s_per_sim_s']:.1f} s of "
+          f"wall time per simulated s; while the plan runs (contacts) {plan_s / c['plan_duration_s']:.1f} s per simulated s; "
+          f"whole run {wall:.0f} s; CPU s {c['cpu_s']}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(bench())
