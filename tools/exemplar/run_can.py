@@ -55,9 +55,11 @@ COMMANDS = {"load": 1, "arm": 2, "start": 3, "abort": 4, "reset": 5, "set_gains"
 REFUSED_APPROACH = 107
 
 
-class Refused(RuntimeError):
+class Refused(RunError):
+    """A command the firmware refused: the run stops there (exit 1)."""
+
     def __init__(self, name, status):
-        super().__init__(f"{name} refused: reason {status.last_refusal} (state {STATE_NAMES.get(status.state)})")
+        super().__init__(1, f"{name} refused: reason {status.last_refusal} (state {STATE_NAMES.get(status.state)})")
         self.status = status
 
 
@@ -233,6 +235,19 @@ def decode_candump(out: pathlib.Path) -> dict:
 
 
 def run(args) -> int:
+    """exemplar.run's main() catches its own RunError; under `python -m exemplar.run` that is
+    __main__.RunError, not the exemplar.run.RunError raised here: so the exit codes are set here."""
+    try:
+        return _run(args)
+    except RunError as e:
+        print(f"exemplar run: {e}", file=sys.stderr)
+        return e.code
+    except TimeoutError as e:
+        print(f"exemplar run: timed out: {e}", file=sys.stderr)
+        return 3
+
+
+def _run(args) -> int:
     wall0 = time.monotonic()
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
