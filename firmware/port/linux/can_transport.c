@@ -40,6 +40,11 @@
 #define RX_FRAMES_PER_BUS 256   /* per drain pass: a flood cannot hold the loop */
 #define RX_FRAMES_PER_CYCLE 1024 /* timer: ~50x a cycle's frames; a babbling node waits in the socket */
 #define HEARTBEAT_NS 10000000
+/* Lockstep between steps: FW_HEARTBEAT again only after this much wall time
+ * without one. At HEARTBEAT_NS it fired nearly every step in the VM (a step
+ * there takes ~10 ms of wall time): 22 % of all frames of a closed-loop run
+ * (33,765 of ~155,000), costing the firmware, the simulator and candump CPU. */
+#define LOCKSTEP_IDLE_HEARTBEAT_NS 100000000
 #define HIST_US 16384           /* per-cycle handling time histogram, 1 us bins */
 
 enum { ACK_ALWAYS, ACK_DATA };
@@ -416,7 +421,7 @@ static int handle(void *ctx)
     g.rx_ns_cycle += t1 - t0;
     if (g.lockstep) {
         if (g.cur_valid && (complete() || t1 - g.cur_start_ns >= g.step_timeout_ns)) lockstep_step();
-        else if (t1 - g.last_hb_ns >= HEARTBEAT_NS) send_heartbeats(); /* no steps: still beating */
+        else if (t1 - g.last_hb_ns >= LOCKSTEP_IDLE_HEARTBEAT_NS) send_heartbeats(); /* no steps: still beating */
     } else if (complete()) {
         fw_joint_state_t js;
         int j;
