@@ -68,11 +68,13 @@ int main(int argc, char** argv) {
 
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    if (!opt.loop.lockstep) {
-      // Real time: the drives' side must not miss a millisecond either (the
-      // firmware faults after 3 cycles without a joint state). SCHED_FIFO at
-      // 70, below the firmware's 80, when allowed; measured on this shared
-      // 2-vCPU machine: without it a real-time run faulted joint_stale in ARMED.
+    if (!opt.loop.lockstep && opt.fifo) {
+      // Real time with --fifo: the drives' side must not miss a millisecond
+      // either (the firmware faults after 3 cycles without a joint state).
+      // SCHED_FIFO at 70, below the firmware's 80, when allowed; measured on
+      // this shared 2-vCPU machine: without it a real-time run faulted
+      // joint_stale in ARMED. Opt-in: where the simulator cannot keep 1 kHz
+      // (under QEMU/TCG) a FIFO thread that never sleeps starves the rest.
       sched_param p{};
       p.sched_priority = 70;
       if (sched_setscheduler(0, SCHED_FIFO, &p) == 0) {

@@ -48,6 +48,8 @@ SimOptions parse_sim_options(int argc, char** argv) {
   app.add_option("--stop-vision-at", o.stop_vision_at,
                  "fault injection: from this simulated time (s) on, publish no box_state_t (the tracker is lost)")
       ->check(CLI::NonNegativeNumber);
+  app.add_flag("--fifo", o.fifo,
+               "real time: run at SCHED_FIFO priority 70 (below the firmware's 80) with mlockall, if permitted");
   app.add_flag("--brakes", o.loop.brakes,
                "start with every joint's holding brake on (the drives are off); the first TORQUE or SAFE command "
                "releases them, so a robot that waits in LIMP before it is armed does not sag");

@@ -12,7 +12,8 @@
  *                     for (back when it sends again)
  *                     default: real time, SERVO on every bus every 1 ms, from
  *                     the first FEEDBACK on (cycle 0)
- *   --mute B:R0:R1    send nothing on bus B in rounds (cycles) R0 <= r < R1
+ *   --mute B:R0:R1    send nothing on bus B in rounds R0 <= r < R1 (lockstep), or
+ *                     while the simulator's step count is in [R0, R1) (real time)
  *   --clear NODE@R    send REQUEST CLEAR_ERRORS to drive NODE in round R
  *   --bad@R           in round R, on torso: a SERVO_TORSO of 5 bytes and the
  *                     unknown id 0x006, before the real SERVO_TORSO
@@ -45,6 +46,8 @@ static int sock[NB];
 static double q[NJ], qd[NJ], q_hold[NJ];
 static int have_hold[NJ], got[NJ], missed[NJ], dead[NJ];
 static long rounds;
+static long steps_seen;   /* real time: distinct FEEDBACK seqs of waist_yaw seen */
+static int last_seq0 = -1;
 static struct { int node; long round; int alive; } events[MAX_EVENTS];
 static int n_events;
 static long sent[NB];
@@ -190,6 +193,10 @@ int main(int argc, char **argv)
                     memset(answered, 0, sizeof answered);
                     for (k = 0; k < (int)NJ; k++) got[k] = 0;
                 }
+                if (!lockstep && j == 0 && fb.seq != last_seq0) { /* the simulator's steps, counted */
+                    last_seq0 = fb.seq;
+                    steps_seen++;
+                }
                 q[j] = exemplar_can_feedback_position_decode(fb.position);
                 qd[j] = exemplar_can_feedback_velocity_decode(fb.velocity);
                 if (!have_hold[j]) {
@@ -241,7 +248,11 @@ int main(int argc, char **argv)
                     uint8_t one = EXEMPLAR_CAN_WAIST_YAW_REQUEST_REQUEST_CLEAR_ERRORS_CHOICE;
                     send_frame(b, EXEMPLAR_CAN_ID(clear_node, EXEMPLAR_CAN_CMD_REQUEST), &one, 1);
                 }
-                if (b == mute_bus && r >= mute_r0 && r < mute_r1) continue;
+                /* real time: the mute window counts the simulator's steps, not
+                 * this process's rounds, so it falls inside the run however
+                 * fast the VM steps the simulator (by rounds it did not, when
+                 * the simulator kept up: no resumption before its end) */
+                if (b == mute_bus && steps_seen >= mute_r0 && steps_seen < mute_r1) continue;
                 send_servo(b, (uint8_t)(r & 0xFF));
             }
             next_tick += 0.001;

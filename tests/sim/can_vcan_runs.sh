@@ -9,7 +9,7 @@
 #             stand-in mutes bus 2 (r_forearm) for rounds 300..329 and sends a
 #             bad SERVO_TORSO and an unknown id in round 100
 #   realtime  0.25 s simulated in real time; the stand-in mutes bus 1
-#             (r_shoulder) for its cycles 800..1199 (wall ms after the first FEEDBACK)
+#             (r_shoulder) while the simulator is at steps 80..139
 # Both runs take --command-timeout-ms 3000 (and lockstep --can-bus-grace-ms 40):
 # on a loaded 2-core host the VM's processes stall now and then for 100 ms, and
 # the loop's own limp episode is not what these runs test.
@@ -44,7 +44,7 @@ for r in "${runs[@]}"; do
     lockstep) one_run lockstep \
         "--lockstep --duration 0.6 --command-timeout-ms 3000 --can-bus-grace-ms 40 --can-fault drive_error:8:2@0.2 --can-fault bad_frames@0.25 --can-fault drive_silent:17@0.45" \
         "--lockstep --mute 2:300:330 --clear 8@350 --bad@100" ;;
-    realtime) one_run realtime "--duration 0.25 --command-timeout-ms 3000" "--mute 1:800:1200" ;;
+    realtime) one_run realtime "--duration 0.25 --command-timeout-ms 3000" "--mute 1:80:140" ;;
     *) echo "can_vcan_runs.sh: unknown run $r" >&2; status=2 ;;
   esac
 done

@@ -164,7 +164,7 @@ def run(args) -> int:
         link.wait_alive(timeout=5)
         sim_args = [str(BIN / "exemplar-sim"), "--lcm-url", LCM_URL, "--plan", str(first_posture),
                     "--target", str(args.target), "--brakes"] + \
-            ([] if args.realtime else ["--lockstep", "--command-timeout-ms", str(int(args.lockstep_timeout * 1000))])
+            (["--fifo"] if args.realtime else ["--lockstep", "--command-timeout-ms", str(int(args.lockstep_timeout * 1000))])
         if args.scenario:
             sim_args += ["--scenario", str(args.scenario)]
         sim_args += list(args.sim_arg or ())
