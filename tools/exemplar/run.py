@@ -84,6 +84,17 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float = 0.03
     return out / "first-posture.bin"
 
 
+def plan_before_start(args, out: pathlib.Path, plan_args):
+    """What is planned before the processes start: with perception, only the
+    simulator's first posture (returns (its plan file, None)); without, the
+    plan itself (returns (out/plan.bin, plan_for's tuple))."""
+    if args.perceive:
+        # The simulator needs a first posture before the box is seen.
+        log(f"planning {args.demo} -> {args.target} for the expected box place (the simulator's first posture)")
+        return clear_first_posture(args, out, plan_args), None
+    return out / "plan.bin", plan_for(args, out, plan_args + ["--scene", str(args.scene)])
+
+
 def plan_for(args, out: pathlib.Path, plan_args):
     """The plan the run executes: out/plan.bin with its report in out/plan/."""
     from exemplar.plan_table import read_plan
@@ -138,13 +149,9 @@ def run(args) -> int:
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     plan_args = list(args.plan_arg or ())
-    if args.perceive:
-        # The simulator needs a first posture before the box is seen.
-        log(f"planning {args.demo} -> {args.target} for the expected box place (the simulator's first posture)")
-        first_posture = clear_first_posture(args, out, plan_args)
-    else:
-        summary, plan_bytes, plan, duration = plan_for(args, out, plan_args + ["--scene", str(args.scene)])
-        first_posture = out / "plan.bin"
+    first_posture, planned = plan_before_start(args, out, plan_args)
+    if planned:
+        summary, plan_bytes, plan, duration = planned
 
     ns = NetNamespace()
     procs = []
@@ -321,13 +328,18 @@ def main(argv=None) -> int:
     ap.add_argument("--fw-arg", action="append", help="extra argument passed to exemplar-fw")
     ap.add_argument("--plan-arg", action="append", help="extra argument passed to exemplar-plan plan")
     args = ap.parse_args(argv)
+    # Under `python -m exemplar.run` this file is __main__, and what other
+    # modules (exemplar.run_can) raise is exemplar.run's RunError: catch both.
+    from exemplar import run as this_module
+
+    run_errors = (RunError, this_module.RunError)
     try:
         if args.transport == "can":
             from exemplar import run_can  # the same loop with the firmware on SocketCAN (issue 7)
 
             return run_can.run(args)
         return run(args)
-    except RunError as e:
+    except run_errors as e:
         print(f"exemplar run: {e}", file=sys.stderr)
         return e.code
     except TimeoutError as e:

@@ -45,7 +45,7 @@ import tempfile
 import time
 import types
 
-from exemplar.run import BIN, RunError, clear_first_posture, judge, log, plan_for, read_log
+from exemplar.run import BIN, RunError, judge, log, plan_before_start, plan_for, read_log
 
 CAN_IF_DEFAULT = "vcan0,vcan1,vcan2,vcan3,vcan4"
 PERIOD_S = 1e-3  # exemplar-fw's default --rate 1000: lockstep step k is at k ms of simulated time
@@ -235,19 +235,6 @@ def decode_candump(out: pathlib.Path) -> dict:
 
 
 def run(args) -> int:
-    """exemplar.run's main() catches its own RunError; under `python -m exemplar.run` that is
-    __main__.RunError, not the exemplar.run.RunError raised here: so the exit codes are set here."""
-    try:
-        return _run(args)
-    except RunError as e:
-        print(f"exemplar run: {e}", file=sys.stderr)
-        return e.code
-    except TimeoutError as e:
-        print(f"exemplar run: timed out: {e}", file=sys.stderr)
-        return 3
-
-
-def _run(args) -> int:
     wall0 = time.monotonic()
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -261,12 +248,9 @@ def _run(args) -> int:
         raise RunError(2, f"CAN interface(s) {', '.join(missing)} not found: run inside "
                           f"`tests/vcan/run.sh --buses 5 -- ...` (vcan0..vcan4)")
     plan_args = list(args.plan_arg or ())
-    if args.perceive:
-        log(f"planning {args.demo} -> {args.target} for the expected box place (the simulator's first posture)")
-        first_posture = clear_first_posture(args, out, plan_args)
-    else:
-        summary, plan_bytes, plan, duration = plan_for(args, out, plan_args + ["--scene", str(args.scene)])
-        first_posture = out / "plan.bin"
+    first_posture, planned = plan_before_start(args, out, plan_args)
+    if planned:
+        summary, plan_bytes, plan, duration = planned
 
     phases = {"planned_first_posture": round(time.monotonic() - wall0, 2)}
     mark = lambda name: phases.__setitem__(name, round(time.monotonic() - wall0, 2))  # noqa: E731
