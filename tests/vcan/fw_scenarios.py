@@ -20,13 +20,13 @@ stderr OUT/<name>.fw.txt. The test then judges them.
 """
 import json
 import pathlib
-import signal
 import subprocess
 import sys
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tools"))
+from exemplar.netns import stop_process  # noqa: E402  (after the path)
 BIN = ROOT / "build" / "bin"
 FW = BIN / "exemplar-fw"
 EMU = BIN / "exemplar-can-drive-emu"
@@ -99,16 +99,6 @@ class Host:
         return {"ack": ack, "frames": up.sent_frames, "resends": up.resends, "seconds": time.monotonic() - t0}
 
 
-def stop(p, timeout=5.0):
-    if p.poll() is None:
-        p.send_signal(signal.SIGTERM)
-    try:
-        return p.wait(timeout)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        return p.wait()
-
-
 class Scenario:
     """exemplar-fw first (the host waits for its first FW_STATUS), then the drives."""
 
@@ -129,9 +119,9 @@ class Scenario:
                                     stdout=self.emu_out, stderr=subprocess.STDOUT)
 
     def finish(self):
-        self.rec["emu_rc"] = stop(self.emu)
+        self.rec["emu_rc"] = stop_process(self.emu)
         self.host.pump(0.15)
-        self.rec["fw_rc"] = stop(self.fw)
+        self.rec["fw_rc"] = stop_process(self.fw)
         self.host.pump(0.1)
         self.rec["statuses"] = [{**s, "t": s["t"] - self.t0} for s in self.host.statuses]
         self.rec["seconds"] = time.monotonic() - self.t0
@@ -194,7 +184,7 @@ def fault(host, out, plan_path, q0, name, emu_fault):
         host.pump(0.5)
     sc.finish()
     time.sleep(0.5)  # candump (slow under TCG) reads what is still queued; SIGTERM ends it at once
-    stop(dump)
+    stop_process(dump)
 
 
 def flood(host, out, plan_path, q0):

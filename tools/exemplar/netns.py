@@ -33,6 +33,17 @@ import threading
 LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
 
 
+def stop_process(p: subprocess.Popen, timeout: float = 5.0) -> int:
+    """SIGTERM, then SIGKILL after `timeout` s; the exit status."""
+    if p.poll() is None:
+        p.terminate()
+    try:
+        return p.wait(timeout)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        return p.wait()
+
+
 def lcm_tool(name: str) -> str:
     """The LCM wheel's own binary (lcm-logger, lcm-gen, ...), not the .venv/bin
     console script: that is a Python wrapper that runs the binary as its child,

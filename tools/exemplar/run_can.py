@@ -38,13 +38,13 @@ import math
 import os
 import pathlib
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
 import time
 import types
 
+from exemplar.netns import stop_process
 from exemplar.run import BIN, RunError, judge, log, plan_before_start, plan_for, read_log
 
 CAN_IF_DEFAULT = "vcan0,vcan1,vcan2,vcan3,vcan4"
@@ -216,16 +216,6 @@ def wait_quiet(path: pathlib.Path, quiet_s=1.0, cap_s=120.0):
         time.sleep(0.2)
 
 
-def _stop(p, timeout=10.0):
-    if p.poll() is None:
-        p.send_signal(signal.SIGTERM)
-    try:
-        return p.wait(timeout)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        return p.wait()
-
-
 def decode_candump(out: pathlib.Path) -> dict:
     """OUT/candump.txt from OUT/candump.log by exemplar.can_decode; its summary line."""
     with open(out / "candump.txt", "w") as f:
@@ -353,14 +343,14 @@ def run(args) -> int:
                 cpu[name] = cpu_seconds(procs[name][0])
         for name in ("exemplar-sim", "exemplar-fw"):
             if name in procs:
-                rcs[name] = _stop(procs[name][0])
+                rcs[name] = stop_process(procs[name][0], 10.0)
         if host is not None:
             host.pump(0.1)
             host.close()
         if "candump" in procs:
             dump_f.flush()
             wait_quiet(dump_log)  # candump writes what is still queued in its sockets
-            rcs["candump"] = _stop(procs["candump"][0])
+            rcs["candump"] = stop_process(procs["candump"][0], 10.0)
         for f in logs:
             f.close()
         for f in (truth_log, dump_log):
