@@ -6,7 +6,7 @@ VENV  := $(CURDIR)/.venv
 PY    := $(VENV)/bin/python
 OUT   ?= out/demo
 
-.PHONY: all bootstrap configure build test demo bench clean
+.PHONY: all bootstrap configure build test test-all demo bench clean
 
 all: build
 
@@ -19,9 +19,15 @@ configure: bootstrap
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
+# Two tiers (README, "Tests"). The fast one leaves out ctest's `slow` label and
+# pytest's `vm` marker (the CAN tier under QEMU, cross-compiled firmware runs).
 test: build
+	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) -LE slow
+	@$(PY) -m pytest -q -m "not vm"
+
+test-all: build
 	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
-	@$(PY) -m pytest -q tests/python
+	@$(PY) -m pytest -q
 
 demo: build
 	@tools/demo.sh $(OUT)

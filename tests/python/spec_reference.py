@@ -1,4 +1,4 @@
-"""Independent reference implementation of shared/spec/planar-regions.md.
+"""Independent reference implementation of docs/planar-regions.md.
 
 Used only by the tests to cross-check `exemplar-plan`: it recomputes, from the
 same PROBLEM dict, the example grasps' hulls (Eqs 1, 7), rho (Eq 8), d' (Eq 3),

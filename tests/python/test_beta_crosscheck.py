@@ -1,6 +1,6 @@
 """Cross-check exemplar-plan's beta values, regions and F_max against spec_reference.py.
 
-The reference is an independent implementation of shared/spec/planar-regions.md;
+The reference is an independent implementation of docs/planar-regions.md;
 both must agree to 1e-6 at random target points of several problems.
 """
 import functools

@@ -30,6 +30,8 @@ import time
 
 import pytest
 
+pytestmark = pytest.mark.vm  # the CAN tier: vcan, or Debian's kernel under QEMU (make test-all)
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 RUN = ROOT / "tests" / "vcan" / "run.sh"
 BIN = ROOT / "build" / "bin"

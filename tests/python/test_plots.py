@@ -304,8 +304,9 @@ def test_sweep_malformed(tmp_path):
 CLI = ROOT / "build" / "bin" / "exemplar-plan"
 
 
-@pytest.mark.skipif(not CLI.is_file(), reason="build/bin/exemplar-plan not built")
 def test_plot_of_real_planner_output(tmp_path):
+    if not CLI.is_file():  # never skipped: a missing build is a failure that says so
+        pytest.fail(f"{CLI} is missing: build it with `make` first", pytrace=False)
     problem = {"example": {"object": {"vertices": box(0.32, 0.44)},
                            "contacts": [{"name": n, "edge": e, "u": u} for n, e, u in SHIPPED]},
                "target": {"vertices": TARGET}, "mu_hand": 0.5, "mu_ground": 6.0, "beta": 0.5, "ground": True}
