@@ -32,8 +32,8 @@ bench: build
 	@$(BUILD)/bin/exemplar-bench-fw
 	@$(BUILD)/bin/exemplar-bench-sim
 	@$(PY) -m exemplar.bench_closed_loop
-	@$(PY) -m exemplar.can_bench
-	@$(PY) -m exemplar.can_fw_bench
+	@$(PY) -m exemplar.canbus.bench
+	@$(PY) -m exemplar.canbus.fw_bench
 	@sim/bench/bench_sim_can.sh
 	@$(PY) -m exemplar.run_can --bench
 

@@ -3,8 +3,10 @@
 #   exemplar_can.{h,c}         cantools generate_c_source --use-round (the .venv's
 #                              pinned cantools): one struct and pack/unpack/
 #                              encode/decode per message, no malloc
-#   exemplar_can_layout.{h,c}  tools/exemplar/can_layout.py: bus and joint tables,
-#                              node/command ids, one-layout aliases, SERVO per bus
+#   exemplar_can_layout.{h,c}  tools/codegen/gen_can_c.py (numbers from the DBC's
+#                              attributes, read by python/exemplar/canbus/layout.py):
+#                              bus and joint tables, node/command ids, protocol
+#                              constants, one-layout aliases, SERVO per bus
 # Target exemplar_can_c (static, C99, links libm for round()). Both generated
 # files compile cleanly with the firmware core's flags, so the library is built
 # with them too and the core includes "exemplar_can_layout.h" (which includes
@@ -12,7 +14,8 @@
 set(CAN_DBC ${CMAKE_CURRENT_SOURCE_DIR}/exemplar.dbc)
 set(CAN_GEN ${CMAKE_BINARY_DIR}/can)
 set(CAN_PY ${EXEMPLAR_VENV}/bin/python)
-set(CAN_LAYOUT_PY ${CMAKE_SOURCE_DIR}/tools/exemplar/can_layout.py)
+set(CAN_GEN_C_PY ${CMAKE_SOURCE_DIR}/tools/codegen/gen_can_c.py)
+set(CAN_LAYOUT_PY ${CMAKE_SOURCE_DIR}/python/exemplar/canbus/layout.py)
 set(CAN_OUT ${CAN_GEN}/exemplar_can.c ${CAN_GEN}/exemplar_can.h
             ${CAN_GEN}/exemplar_can_layout.c ${CAN_GEN}/exemplar_can_layout.h
             ${CAN_GEN}/exemplar_can_roundtrip.c)
@@ -21,11 +24,11 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CAN_GEN}
   COMMAND ${CAN_PY} -m cantools generate_c_source --use-round --database-name exemplar_can
           -o ${CAN_GEN} ${CAN_DBC}
-  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/tools
-          ${CAN_PY} -m exemplar.can_layout --dbc ${CAN_DBC} --c-out ${CAN_GEN}
+  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/python
+          ${CAN_PY} ${CAN_GEN_C_PY} --dbc ${CAN_DBC} --c-out ${CAN_GEN}
           --c-roundtrip ${CAN_GEN}/exemplar_can_roundtrip.c
-  DEPENDS ${CAN_DBC} ${CAN_LAYOUT_PY}
-  COMMENT "cantools (venv) + can_layout.py: C99 pack/unpack for can/exemplar.dbc")
+  DEPENDS ${CAN_DBC} ${CAN_GEN_C_PY} ${CAN_LAYOUT_PY}
+  COMMENT "cantools (venv) + tools/codegen/gen_can_c.py: C99 pack/unpack for can/exemplar.dbc")
 add_custom_target(exemplar_can_gen ALL DEPENDS ${CAN_OUT})
 
 set(EXEMPLAR_CAN_STRICT -Wall -Wextra -Werror -pedantic -Wdouble-promotion -Wconversion)

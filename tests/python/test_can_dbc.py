@@ -1,6 +1,8 @@
 """Everything that must agree with can/exemplar.dbc: the generated C (through
 build/bin/exemplar-can-roundtrip) against cantools' Python encoding, the id rule
-and node layout, the robot model, the quantisation claims, the generated doc."""
+and node layout, the protocol numbers (DBC attributes) in C and Python, the robot
+model, the quantisation claims, the generated doc."""
+import importlib.util
 import math
 import pathlib
 import random
@@ -10,10 +12,15 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
-from exemplar import can_doc
-from exemplar.can_layout import DRIVE_KINDS, Layout, attr
+import cantools
+
+from exemplar.canbus import layout as layout_mod
+from exemplar.canbus.layout import CONSTANTS, Layout, attr
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+_spec = importlib.util.spec_from_file_location("gen_can_doc", ROOT / "tools" / "codegen" / "gen_can_doc.py")
+can_doc = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(can_doc)
 ROUNDTRIP = ROOT / "build" / "bin" / "exemplar-can-roundtrip"
 URDF = ROOT / "data" / "robot" / "humanoid.urdf"
 FD_SIZES = {0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64}
@@ -122,7 +129,7 @@ def test_ids_follow_node_shift_cmd(lay):
     for m in db.messages:
         node = attr(m, "Node")
         assert node in lay.node_ids, f"{m.name}: Node attribute {node!r} is no node"
-        assert m.frame_id >> 5 == lay.node_ids[node], f"{m.name}: id 0x{m.frame_id:03X} not in node {node}'s range"
+        assert lay.node_of(m.frame_id) == lay.node_ids[node], f"{m.name}: id 0x{m.frame_id:03X} not in node {node}'s range"
         assert not m.is_extended_frame and m.frame_id <= 0x7FF
         assert m.is_fd and str(attr(m, "CANFD_BRS")) == "1", f"{m.name}: every frame is CAN FD with BRS"
         assert m.length in FD_SIZES, f"{m.name}: {m.length} bytes is no CAN FD length"
@@ -132,13 +139,13 @@ def test_ids_follow_node_shift_cmd(lay):
     assert len(ids) == len(set(ids)) and all(0 <= i <= 63 for i in ids)
     for j in lay.joints:
         assert j.node_id == j.index + 1  # EXEMPLAR_CAN_JOINT_NODE(j)
-        for kind, cmd in DRIVE_KINDS.items():
+        for kind, cmd in lay.drive_kinds.items():
             m = lay.message(f"{j.node}_{kind}")
-            assert m.frame_id == j.node_id << 5 | cmd
+            assert m.frame_id == j.node_id << lay.id_shift | cmd
             assert attr(m, "Bus") == j.bus
     for bi, bus in enumerate(lay.buses):
         m = lay.servo_message(bus)
-        assert m.frame_id == lay.node_ids["FW_SERVO"] << 5 | (1 + bi)
+        assert m.frame_id == lay.node_ids["FW_SERVO"] << lay.id_shift | (1 + bi)
         assert attr(m, "Bus") == bus
         assert [s.name for s in m.signals] == ["seq", "mode"] + [f"{j.name}_torque" for j in lay.bus_joints(bus)]
 
@@ -158,7 +165,7 @@ def signature(msg):
 
 def test_all_drives_share_one_layout(lay):
     """exemplar_can_layout.h aliases the first joint's functions for every joint."""
-    for kind in DRIVE_KINDS:
+    for kind in lay.drive_kinds:
         ref = signature(lay.message(f"{lay.joints[0].node}_{kind}"))
         for j in lay.joints[1:]:
             assert signature(lay.message(f"{j.node}_{kind}")) == ref, f"{j.node}_{kind} differs"
@@ -182,6 +189,77 @@ def test_quantisation_and_ranges_fit_the_robot(lay, urdf_joints):
 def test_doc_is_generated_from_the_dbc(lay):
     text = can_doc.generate(lay)
     doc = can_doc.DOC.read_text()
-    assert doc == text, "docs/can-protocol.md is stale: run `.venv/bin/python -m exemplar.can_doc`"
+    assert doc == text, "docs/can-protocol.md is stale: run `.venv/bin/python tools/codegen/gen_can_doc.py`"
     for m in lay.db.messages:
         assert re.search(rf"`{m.name}`", doc), m.name
+    for a in CONSTANTS:
+        assert f"`{a}` | {lay.constants[a]} |" in doc, a
+
+
+def test_protocol_numbers_are_dbc_attributes(lay):
+    """Every command id and protocol number is a DBC attribute, each frame's id follows from them."""
+    assert lay.drive_kinds == {"HEARTBEAT": lay.cmds["HEARTBEAT"], "REQUEST": lay.cmds["REQUEST"],
+                               "FEEDBACK": lay.cmds["FEEDBACK"]}
+    assert set(lay.cmds) == {"HEARTBEAT", "REQUEST", "FEEDBACK", "BOX_STATE", "FW_STATUS", "FW_COMMAND",
+                             "UPLOAD_BEGIN", "UPLOAD_DATA", "UPLOAD_ACK"}
+    assert len(set(lay.cmds.values())) == len(lay.cmds)
+    servo = {lay.servo_message(b).name for b in lay.buses}
+    for m in lay.db.messages:
+        kind = lay.message_kind(m)
+        if m.name in servo:
+            assert kind is None
+            continue
+        assert kind is not None, f"{m.name} has no Cmd attribute"
+        assert m.name.endswith(kind), (m.name, kind)
+        assert m.frame_id == lay.can_id(lay.node_ids[attr(m, "Node")], lay.cmds[kind])
+        assert lay.cmd_of(m.frame_id) != lay.cmd_mask  # cmd 0x1F stays unused: the simulator's unknown-id fault
+    assert lay.cmd_mask == (1 << lay.id_shift) - 1 and lay.node_mask | lay.cmd_mask == 0x7FF
+    assert lay.upload_block_bytes == lay.upload_frame_bytes * lay.upload_block_frames
+    assert lay.upload_data_offset * 8 + 8 * lay.upload_frame_bytes == 8 * lay.message("UPLOAD_DATA").length
+    # no protocol number is written in the Python that reads them
+    src = pathlib.Path(layout_mod.__file__).read_text()
+    for v in [lay.upload_frame_bytes, lay.upload_block_frames, lay.constants["UploadAckTimeoutMs"]] + \
+             [f"0x{c:02X}" for c in lay.cmds.values() if c > 9]:
+        assert not re.search(rf"(?<![\w.]){v}\b", src), f"{v} written in {layout_mod.__file__}"
+
+
+def test_c_constants_are_the_dbcs(lay, roundtrip):
+    c = dict(ln.split() for ln in roundtrip(["CONSTANTS"]))
+    for a, (cname, _) in CONSTANTS.items():
+        assert int(c[cname]) == lay.constants[a] == attr(lay.db, a), a
+    for kind, v in lay.cmds.items():
+        assert int(c[f"CMD_{kind}"]) == v
+    assert int(c["CMD_MASK"]) == lay.cmd_mask and int(c["NODE_MASK"]) == lay.node_mask
+    assert int(c["UPLOAD_BLOCK_BYTES"]) == lay.upload_block_bytes
+    assert int(c["UPLOAD_DATA_OFFSET"]) == lay.upload_data_offset
+    assert int(c["HEARTBEAT_CYCLE_TIME_MS"]) == attr(lay.message(f"{lay.joints[0].node}_HEARTBEAT"), "GenMsgCycleTime")
+
+
+def test_dbc_survives_a_cantools_round_trip(lay, tmp_path):
+    """DBC tools keep the attributes: cantools writes the database back and reads the same layout."""
+    out = tmp_path / "again.dbc"
+    out.write_text(lay.db.as_dbc_string())
+    again = Layout(cantools.database.load_file(str(out), strict=True))
+    assert again.constants == lay.constants and again.cmds == lay.cmds
+    assert [(j.name, j.node_id, j.bus, j.slot) for j in again.joints] == [(j.name, j.node_id, j.bus, j.slot)
+                                                                         for j in lay.joints]
+    assert {m.name: again.message_kind(m) for m in again.db.messages} == \
+        {m.name: lay.message_kind(m) for m in lay.db.messages}
+
+
+def test_an_id_off_the_rule_is_refused(lay, tmp_path):
+    text = layout_mod.DBC.read_text()
+    line = f'BA_ "CmdBoxState" {lay.cmds["BOX_STATE"]};'
+    assert line in text
+    bad = tmp_path / "bad.dbc"
+    bad.write_text(text.replace(line, f'BA_ "CmdBoxState" {lay.cmds["BOX_STATE"] + 1};'))
+    with pytest.raises(ValueError, match="BOX_STATE: id"):
+        Layout.load(bad)
+
+
+def test_readme_numbers_are_the_dbcs(lay):
+    """can/README.md's table of protocol numbers is hand-written: it must say what the DBC says."""
+    text = (ROOT / "can" / "README.md").read_text()
+    for a in CONSTANTS:
+        m = re.search(rf"^\| `{a}` \| (\d+) \|", text, re.M)
+        assert m and int(m.group(1)) == lay.constants[a], f"can/README.md: {a}"

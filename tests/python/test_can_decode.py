@@ -1,11 +1,11 @@
-"""tools/exemplar/can_decode.py on a hand-made candump log: decoded signals,
+"""exemplar.canbus.decode (python/exemplar/canbus/decode.py) on a hand-made candump log: decoded signals,
 unknown ids, bad lengths, frames on the wrong bus and error frames."""
 import subprocess
 import sys
 
 import cantools
 
-from exemplar import can_decode
+from exemplar.canbus import decode as can_decode
 
 
 def test_decode_a_log(tmp_path):
@@ -26,12 +26,12 @@ def test_decode_a_log(tmp_path):
     s = frames[0]["signals"]
     assert s["seq"] == 9 and s["error"] == 1 and abs(s["position"] - 1.25) < 1e-9 and abs(s["torque"] - 12.345) < 1e-9
     assert frames[0]["fd"] and frames[0]["brs"] and "problem" not in frames[0]
-    r = subprocess.run([sys.executable, "-m", "exemplar.can_decode", str(log)], capture_output=True, text=True)
+    r = subprocess.run([sys.executable, "-m", "exemplar.canbus.decode", str(log)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     lines = r.stdout.splitlines()
     assert "R_ELBOW_FEEDBACK seq=9, limp=0, error=1, position=1.25 rad, velocity=-0.5 rad/s, torque=12.345 Nm" in lines[0]
     assert "but its bus is r_forearm" in lines[1] and "unknown id" in lines[2] and "bad length 2" in lines[3]
     assert "5 frames: 2 decoded" in r.stderr
     log.write_text("garbage\n")
-    r = subprocess.run([sys.executable, "-m", "exemplar.can_decode", str(log)], capture_output=True, text=True)
+    r = subprocess.run([sys.executable, "-m", "exemplar.canbus.decode", str(log)], capture_output=True, text=True)
     assert r.returncode == 1 and "not a candump log line" in r.stderr

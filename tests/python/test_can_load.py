@@ -1,10 +1,10 @@
 """Bus load at the 1 kHz cycle from the DBC's schedule: every bus under its limit,
-worst-case bit stuffing counted (tools/exemplar/can_load.py)."""
+worst-case bit stuffing counted (python/exemplar/canbus/bus_load.py)."""
 import pathlib
 
 import pytest
 
-from exemplar import can_load
+from exemplar.canbus import bus_load as can_load
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 

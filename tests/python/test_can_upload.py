@@ -1,4 +1,4 @@
-"""The CAN block-transfer plan upload (tools/exemplar/can_upload.py) over a
+"""The CAN block-transfer plan upload (exemplar.canbus.upload) over a
 simulated lossy link, without a bus: the uploader's frames go to the reference
 receiver, and some are lost on the way. Over vcan it runs in test_can_vcan.py."""
 import random
@@ -8,7 +8,7 @@ import zlib
 import cantools
 import pytest
 
-from exemplar import can_upload as cu
+from exemplar.canbus import upload as cu
 
 
 def make_plan(n, seed=1):
@@ -73,7 +73,7 @@ def test_a_cut_upload_is_never_complete_and_resumes(db):
     bus = LoopBus(db)
     up = cu.CanUploader(bus, db, frame_gap_s=0, timeout_s=0)
     assert up.upload(plan, stop_after_frames=30) is None
-    assert bus.rx.status == cu.OK and bus.rx.plan is None and bus.rx.next == 30 * 60
+    assert bus.rx.status == cu.OK and bus.rx.plan is None and bus.rx.next == 30 * cu.FRAME_BYTES
     up2 = cu.CanUploader(bus, db, frame_gap_s=0, timeout_s=0)
     assert up2.upload(plan)["status"] == cu.COMPLETE
     assert up2.sent_frames == 67 - 30 and bus.rx.plan == plan

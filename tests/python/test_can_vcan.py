@@ -54,7 +54,7 @@ def test_candump_log_decodes_with_the_dbc(out):
     fw = json.loads((out / "fw.json").read_text())
     logs = list(out.glob("candump-*.log"))
     assert len(logs) == 1, logs
-    r = subprocess.run([sys.executable, "-m", "exemplar.can_decode", str(logs[0])], capture_output=True, text=True)
+    r = subprocess.run([sys.executable, "-m", "exemplar.canbus.decode", str(logs[0])], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     summary = re.search(r"(\d+) frames: (\d+) decoded, 0 unknown id, 0 bad length, 0 on a wrong bus, 0 error frames",
                         r.stderr)

@@ -11,7 +11,7 @@ the vision node, the host measuring the box from BOX_STATE frames, uploading
 the plan by the CAN block transfer and commanding by FW_COMMAND / FW_STATUS, a
 candump log of the five buses. The tests judge result.json (the simulator's
 truth, exemplar.success) and decode the candump logs on the host with
-exemplar.can_decode (Python under TCG decodes ~1000 frames/s; a run has ~160 000).
+exemplar.canbus.decode (Python under TCG decodes ~1000 frames/s; a run has ~160 000).
 
 -cpu Nehalem: QEMU 7.2's TCG emulates the AVX2/FMA code glibc picks under
 -cpu max slowly; the loop runs ~1.6x faster without it (tests/vcan/README.md).
@@ -83,7 +83,7 @@ def out(tmp_path_factory):
             text = log.read_text()
             log = d / t / "candump-vcan0-4.log"
             log.write_text(re.sub(r" vcan(\d+) ", lambda m: f" vcan{int(m.group(1)) - 5 * i} ", text))
-        decs[t] = subprocess.Popen([sys.executable, "-m", "exemplar.can_decode", str(log)],
+        decs[t] = subprocess.Popen([sys.executable, "-m", "exemplar.canbus.decode", str(log)],
                                    stdout=open(d / t / "candump.txt", "w"), stderr=subprocess.PIPE, text=True)
     for t, p in decs.items():
         _, err = p.communicate(timeout=120)

@@ -2,7 +2,7 @@
 one VM (or one network namespace where the kernel has vcan) for this whole module and
 runs tests/vcan/fw_scenarios.py in it: the real firmware, the C stand-in for the 17
 drives and the vision node (build/bin/exemplar-can-drive-emu), and one Python host
-(FW_COMMAND, FW_STATUS, the plan upload of tools/exemplar/can_upload.py). The tests
+(FW_COMMAND, FW_STATUS, the plan upload of python/exemplar/canbus/upload.py). The tests
 judge what it left: every FW_STATUS frame decoded, the drives' per-step log of what
 they sent and what SERVO frames came back, candump logs, the firmware's stderr.
 The torques of the lockstep run are then checked against the same firmware over LCM
@@ -239,8 +239,8 @@ def test_silent_drive_faults_on_the_third_cycle_naming_it(out):
     assert all(st["fault_node"] == 9 for st in r["statuses"] if st["state"] == 5)
     # the candump of vcan2: node 9's FEEDBACK (0x129) stops; SERVO_R_FOREARM goes on in
     # safe mode (TORQUE) for every step after; FW_HEARTBEAT says FAULT
-    dec = subprocess.run([sys.executable, "-m", "exemplar.can_decode", "--json", str(out / "silent.candump.log")],
-                         capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT / "tools")})
+    dec = subprocess.run([sys.executable, "-m", "exemplar.canbus.decode", "--json", str(out / "silent.candump.log")],
+                         capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT / "python")})
     assert dec.returncode == 0, dec.stderr
     frames = [json.loads(ln) for ln in dec.stdout.splitlines() if ln.strip()]
     names = [fr.get("name") for fr in frames]

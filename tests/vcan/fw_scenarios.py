@@ -2,7 +2,7 @@
 """The firmware's CAN scenarios of tests/python/test_fw_can_vcan.py, run inside
 tests/vcan/run.sh (five vcan buses): the real exemplar-fw --transport can, the C
 drive stand-in build/bin/exemplar-can-drive-emu, and this one Python process as
-the host (FW_COMMAND, FW_STATUS, the plan upload of tools/exemplar/can_upload.py).
+the host (FW_COMMAND, FW_STATUS, the plan upload of python/exemplar/canbus/upload.py).
 
     tests/vcan/run.sh --buses 5 --rw OUT -- python tests/vcan/fw_scenarios.py PLAN OUT [SCENARIO...]
 
@@ -25,7 +25,7 @@ import sys
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tools"))
+sys.path.insert(0, str(ROOT / "python"))
 from exemplar.netns import stop_process  # noqa: E402  (after the path)
 BIN = ROOT / "build" / "bin"
 FW = BIN / "exemplar-fw"
@@ -41,7 +41,7 @@ class Host:
         import can
         import cantools
 
-        from exemplar.can_upload import DBC
+        from exemplar.canbus.upload import DBC
         self.can = can
         self.db = cantools.database.load_file(str(DBC))
         self.st = self.db.get_message_by_name("FW_STATUS")
@@ -89,7 +89,7 @@ class Host:
         return self.wait(lambda s: s["last_command_sequence"] == seq, timeout, f"the status after {name}")
 
     def upload(self, plan, **kw):
-        from exemplar.can_upload import CanUploader, UploadRefused
+        from exemplar.canbus.upload import CanUploader, UploadRefused
         up = CanUploader(self.up_bus, db=self.db)
         t0 = time.monotonic()
         try:

@@ -16,11 +16,11 @@ QEMU VM). The steps are exemplar.run's, the links are CAN's:
    (--log-truth, LCM memq: the truth is the test oracle, not a robot's bus);
 3. the box measured from the vision node's BOX_STATE frames (as a real host on the
    torso bus would), the plan made for it and uploaded by the block transfer of
-   exemplar.can_upload, LOAD, ARM, the approach, START, DONE, the settle time;
+   exemplar.canbus.upload, LOAD, ARM, the approach, START, DONE, the settle time;
 4. judged by exemplar.run.judge from the truth and the FW_STATUS frames (the
    firmware's clock in lockstep is the simulated time, step = cycles - 1, so a
    status's time is (cycles - 1) ms): result.json (plus a "can" section), run.npz;
-   OUT/candump.txt: the log decoded by exemplar.can_decode (only outside the VM,
+   OUT/candump.txt: the log decoded by exemplar.canbus.decode (only outside the VM,
    or with EXEMPLAR_CAN_DECODE=1: under TCG Python decodes ~1000 frames/s and a
    run has ~150 000; the caller decodes OUT/candump.log on the host instead).
 
@@ -78,7 +78,7 @@ class CanHost:
         import can
         import cantools
 
-        from exemplar.can_upload import DBC
+        from exemplar.canbus.upload import DBC
 
         self.can = can
         self.db = cantools.database.load_file(str(DBC))
@@ -182,7 +182,7 @@ class CanHost:
         return s
 
     def upload(self, plan: bytes):
-        from exemplar.can_upload import CanUploader, UploadRefused, UploadTimeout
+        from exemplar.canbus.upload import CanUploader, UploadRefused, UploadTimeout
 
         up = CanUploader(self.up_bus, db=self.db, timeout_s=1.0)
         t0 = time.monotonic()
@@ -217,9 +217,9 @@ def wait_quiet(path: pathlib.Path, quiet_s=1.0, cap_s=120.0):
 
 
 def decode_candump(out: pathlib.Path) -> dict:
-    """OUT/candump.txt from OUT/candump.log by exemplar.can_decode; its summary line."""
+    """OUT/candump.txt from OUT/candump.log by exemplar.canbus.decode; its summary line."""
     with open(out / "candump.txt", "w") as f:
-        r = subprocess.run([sys.executable, "-m", "exemplar.can_decode", str(out / "candump.log")],
+        r = subprocess.run([sys.executable, "-m", "exemplar.canbus.decode", str(out / "candump.log")],
                            stdout=f, stderr=subprocess.PIPE, text=True)
     return {"rc": r.returncode, "summary": r.stderr.strip().splitlines()[-1] if r.stderr.strip() else ""}
 
@@ -382,7 +382,7 @@ def run(args) -> int:
           f"({can['wall_s_per_sim_s']:.1f} s of wall time per simulated s); upload {upload['frames']} frames "
           f"in {upload['seconds']:.1f} s; candump in {out / 'candump.log'}"
           + (f" (decoded: {can['decode']['summary']})" if "decode" in can else
-             " (decode it on the host: python -m exemplar.can_decode)"))
+             " (decode it on the host: python -m exemplar.canbus.decode)"))
     return rc
 
 

@@ -8,7 +8,7 @@ vcan buses inside tests/vcan/run.sh (QEMU/TCG where the kernel has no vcan):
   timer      the 1 kHz timer for S seconds, the drives answering every SERVO frame:
              cycles, overruns, the same per-cycle times
 
-    python -m exemplar.can_fw_bench [--steps N] [--seconds S]
+    python -m exemplar.canbus.fw_bench [--steps N] [--seconds S]
 Exit status non-zero if it could not be measured (and why).
 """
 import argparse
@@ -19,7 +19,7 @@ import subprocess
 import sys
 import tempfile
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+ROOT = pathlib.Path(__file__).resolve().parents[3]
 RUN = ROOT / "tests" / "vcan" / "run.sh"
 FW = ROOT / "build" / "bin" / "exemplar-fw"
 EMU = ROOT / "build" / "bin" / "exemplar-can-drive-emu"

@@ -1,94 +1,17 @@
-"""The CAN node and bus layout, read from can/exemplar.dbc (the one source).
+"""Build-time generator: exemplar_can_layout.{h,c} (and the test driver of
+tests/python/test_can_dbc.py) from can/exemplar.dbc, next to cantools' exemplar_can.{h,c}.
+can/CMakeLists.txt runs it; the numbers come from exemplar.canbus.layout, which reads
+them from the DBC's attributes (none is written here).
 
-Python:  from exemplar.can_layout import Layout; lay = Layout.load()
-         lay.joints (robot-model order), lay.buses (interface order), lay.joint("r_elbow").bus,
-         lay.servo_message(bus), lay.message("R_ELBOW_FEEDBACK"), lay.db (cantools Database)
-C:       python -m exemplar.can_layout --c-out DIR  writes exemplar_can_layout.{h,c}:
-         bus/joint tables, node and command ids, the one-layout aliases for every
-         joint's FEEDBACK/HEARTBEAT/REQUEST, and per-bus SERVO pack/unpack
-         (can/CMakeLists.txt runs it at build time next to cantools' exemplar_can.{h,c}).
+    python tools/codegen/gen_can_c.py [--dbc FILE] --c-out DIR [--c-roundtrip FILE.c]
 """
 import argparse
-import dataclasses
 import pathlib
 import sys
 
-import cantools
+from exemplar.canbus.layout import CONSTANTS, PREFIX, Layout, attr
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-DBC = ROOT / "can" / "exemplar.dbc"
-PREFIX = "exemplar_can"  # cantools --database-name: exemplar_can.h, exemplar_can_<message>_pack()
-
-# Per-node command ids (id = node_id << 5 | cmd). Drives and vision use the same
-# numbers for the same kind of frame.
-CMD_HEARTBEAT = 0x01
-CMD_REQUEST = 0x02
-CMD_FEEDBACK = 0x09
-CMD_BOX_STATE = 0x0A
-CMD_FW_STATUS = 0x04
-CMD_FW_COMMAND = 0x05
-CMD_UPLOAD_BEGIN = 0x10
-CMD_UPLOAD_DATA = 0x11
-CMD_UPLOAD_ACK = 0x12
-DRIVE_KINDS = {"HEARTBEAT": CMD_HEARTBEAT, "REQUEST": CMD_REQUEST, "FEEDBACK": CMD_FEEDBACK}
-UPLOAD_FRAME_BYTES = 60
-UPLOAD_BLOCK_FRAMES = 16
-DRIVE_WATCHDOG_MS = 5
-
-
-def attr(obj, name, default=None):
-    a = obj.dbc.attributes.get(name) if obj.dbc else None
-    return default if a is None else a.value
-
-
-@dataclasses.dataclass(frozen=True)
-class Joint:
-    name: str      # URDF joint name, e.g. "r_elbow"
-    index: int     # robot-model actuated-joint order (firmware arrays)
-    node: str      # DBC node name, e.g. "R_ELBOW"
-    node_id: int
-    bus: str
-    bus_index: int  # interface index: vcan<bus_index>
-    slot: int      # position of its torque in its bus's SERVO frame
-
-
-class Layout:
-    def __init__(self, db):
-        self.db = db
-        self.buses = [b for b in attr(db, "Buses", "").split(",") if b]
-        self.arbitration_bitrate = int(attr(db, "Baudrate"))
-        self.data_bitrate = int(attr(db, "BaudrateCANFD"))
-        self.node_ids = {n.name: int(attr(n, "NodeId")) for n in db.nodes}
-        joints = []
-        for n in db.nodes:
-            idx = int(attr(n, "JointIndex", -1))
-            if idx < 0:
-                continue
-            bus = attr(n, "Bus")
-            servo = self.servo_message(bus)
-            slot = [s.name for s in servo.signals if s.name.endswith("_torque")].index(n.name.lower() + "_torque")
-            joints.append(Joint(n.name.lower(), idx, n.name, self.node_ids[n.name], bus, self.buses.index(bus), slot))
-        self.joints = sorted(joints, key=lambda j: j.index)
-
-    @classmethod
-    def load(cls, path=DBC):
-        return cls(cantools.database.load_file(str(path), strict=True))
-
-    def joint(self, name):
-        return next(j for j in self.joints if j.name == name)
-
-    def message(self, name):
-        return self.db.get_message_by_name(name)
-
-    def servo_message(self, bus):
-        return self.db.get_message_by_name(f"SERVO_{bus.upper()}")
-
-    def bus_joints(self, bus):
-        return sorted((j for j in self.joints if j.bus == bus), key=lambda j: j.slot)
-
-    def message_buses(self, msg):
-        b = attr(msg, "Bus", "")
-        return list(self.buses) if b == "*" else [b]
+GENERATOR = "tools/codegen/gen_can_c.py"
 
 
 def c_sources(lay):
@@ -96,7 +19,7 @@ def c_sources(lay):
     db = lay.db
     first = lay.joints[0].node.lower()
     h = [f"/* {PREFIX}_layout.h: generated at build time from can/exemplar.dbc by",
-         " * tools/exemplar/can_layout.py. Do not edit; change the DBC. */",
+         f" * {GENERATOR}. Do not edit; change the DBC. */",
          "#ifndef EXEMPLAR_CAN_LAYOUT_H", "#define EXEMPLAR_CAN_LAYOUT_H", "",
          "#include <stddef.h>", "#include <stdint.h>", f'#include "{PREFIX}.h"', "",
          f"#define EXEMPLAR_CAN_BUS_COUNT {len(lay.buses)}u",
@@ -104,21 +27,23 @@ def c_sources(lay):
          f"#define EXEMPLAR_CAN_ARBITRATION_BITRATE {lay.arbitration_bitrate}u",
          f"#define EXEMPLAR_CAN_DATA_BITRATE {lay.data_bitrate}u",
          "#define EXEMPLAR_CAN_IS_FD 1",
-         "#define EXEMPLAR_CAN_ID(node, cmd) ((((uint32_t)(node)) << 5) | ((uint32_t)(cmd)))",
-         "#define EXEMPLAR_CAN_NODE_OF(id) (((uint32_t)(id)) >> 5)",
-         "#define EXEMPLAR_CAN_CMD_OF(id) (((uint32_t)(id)) & 0x1fu)"]
+         "/* Protocol numbers: the DBC's database attributes (docs/can-protocol.md). */"]
+    for a, (cname, what) in CONSTANTS.items():
+        h.append(f"#define EXEMPLAR_CAN_{cname} {lay.constants[a]}u  /* {a}: {what} */")
+    h += [f"#define EXEMPLAR_CAN_CMD_MASK 0x{lay.cmd_mask:02x}u  /* the cmd bits of an id */",
+          f"#define EXEMPLAR_CAN_NODE_MASK 0x{lay.node_mask:03x}u  /* the node bits: kernel filter mask of one node */",
+          f"#define EXEMPLAR_CAN_UPLOAD_BLOCK_BYTES {lay.upload_block_bytes}u",
+          f"#define EXEMPLAR_CAN_UPLOAD_DATA_OFFSET {lay.upload_data_offset}u  /* byte of data_00 in UPLOAD_DATA */",
+          "#define EXEMPLAR_CAN_ID(node, cmd) ((((uint32_t)(node)) << EXEMPLAR_CAN_ID_NODE_SHIFT) | ((uint32_t)(cmd)))",
+          "#define EXEMPLAR_CAN_NODE_OF(id) (((uint32_t)(id)) >> EXEMPLAR_CAN_ID_NODE_SHIFT)",
+          "#define EXEMPLAR_CAN_CMD_OF(id) (((uint32_t)(id)) & EXEMPLAR_CAN_CMD_MASK)"]
     for n in db.nodes:
         if int(attr(n, "JointIndex", -1)) < 0:
             h.append(f"#define EXEMPLAR_CAN_NODE_{n.name} {lay.node_ids[n.name]}u")
     h.append("#define EXEMPLAR_CAN_JOINT_NODE(j) ((uint32_t)(j) + 1u)  /* joint index -> drive node id */")
-    for name, val in [("HEARTBEAT", CMD_HEARTBEAT), ("REQUEST", CMD_REQUEST), ("FEEDBACK", CMD_FEEDBACK),
-                      ("BOX_STATE", CMD_BOX_STATE), ("FW_STATUS", CMD_FW_STATUS), ("FW_COMMAND", CMD_FW_COMMAND),
-                      ("UPLOAD_BEGIN", CMD_UPLOAD_BEGIN), ("UPLOAD_DATA", CMD_UPLOAD_DATA), ("UPLOAD_ACK", CMD_UPLOAD_ACK)]:
-        h.append(f"#define EXEMPLAR_CAN_CMD_{name} 0x{val:02x}u")
-    h += [f"#define EXEMPLAR_CAN_UPLOAD_FRAME_BYTES {UPLOAD_FRAME_BYTES}u",
-          f"#define EXEMPLAR_CAN_UPLOAD_BLOCK_FRAMES {UPLOAD_BLOCK_FRAMES}u",
-          f"#define EXEMPLAR_CAN_DRIVE_WATCHDOG_MS {DRIVE_WATCHDOG_MS}u",
-          f"#define EXEMPLAR_CAN_SERVO_MAX_JOINTS {max(len(lay.bus_joints(b)) for b in lay.buses)}u"]
+    for name, val in lay.cmds.items():
+        h.append(f"#define EXEMPLAR_CAN_CMD_{name} 0x{val:02x}u  /* {lay.cmd_attrs[name]} */")
+    h.append(f"#define EXEMPLAR_CAN_SERVO_MAX_JOINTS {max(len(lay.bus_joints(b)) for b in lay.buses)}u")
     for i, b in enumerate(lay.buses):
         h.append(f"#define EXEMPLAR_CAN_BUS_{b.upper()} {i}u")
     for j in lay.joints:
@@ -155,11 +80,13 @@ def c_sources(lay):
           "/* Every joint's <JOINT>_FEEDBACK, _HEARTBEAT and _REQUEST has one and the same layout",
           " * (tests/python/test_can_dbc.py fails otherwise), so these aliases of the first",
           f" * joint's ({first}) generated functions work for every joint: */"]
-    for kind in DRIVE_KINDS:
+    for kind in lay.drive_kinds:
         msg = db.get_message_by_name(f"{lay.joints[0].node}_{kind}")
         k = kind.lower()
         h.append(f"typedef struct {PREFIX}_{first}_{k}_t {PREFIX}_{k}_t;")
         h.append(f"#define EXEMPLAR_CAN_{kind}_LENGTH {msg.length}u")
+        if attr(msg, "GenMsgCycleTime", 0):
+            h.append(f"#define EXEMPLAR_CAN_{kind}_CYCLE_TIME_MS {attr(msg, 'GenMsgCycleTime')}u")
         for fn in ("pack", "unpack", "init"):
             h.append(f"#define {PREFIX}_{k}_{fn} {PREFIX}_{first}_{k}_{fn}")
         for s in msg.signals:
@@ -168,7 +95,7 @@ def c_sources(lay):
     h += ["", "#endif", ""]
 
     c = [f"/* {PREFIX}_layout.c: generated at build time from can/exemplar.dbc by",
-         " * tools/exemplar/can_layout.py. Do not edit; change the DBC. */",
+         f" * {GENERATOR}. Do not edit; change the DBC. */",
          f'#include "{PREFIX}_layout.h"', "", "#include <errno.h>", "",
          "const struct exemplar_can_joint exemplar_can_joints[EXEMPLAR_CAN_JOINT_COUNT] = {"]
     for j in lay.joints:
@@ -215,7 +142,7 @@ def c_roundtrip_source(lay):
     """A test driver: per stdin line `MESSAGE raw1 raw2 ...` (raw signal values in DBC
     order) it packs with the generated C and prints `hex | raws unpacked | decoded`;
     `SERVO bus seq mode t0..` packs through exemplar_can_servo_pack."""
-    c = ["/* Generated by tools/exemplar/can_layout.py: C side of tests/python/test_can_dbc.py. */",
+    c = [f"/* Generated by {GENERATOR}: C side of tests/python/test_can_dbc.py. */",
          f'#include "{PREFIX}_layout.h"', "#include <stdio.h>", "#include <stdlib.h>", "#include <string.h>", "",
          "static void hex(const uint8_t *b, int n)", "{", "    int i;",
          "    for (i = 0; i < n; i++) {", '        printf("%02x", b[i]);', "    }", "}", "",
@@ -247,6 +174,13 @@ def c_roundtrip_source(lay):
           "            return -1;", "        }", "        hex(buf, n);", '        printf(" | %u %u", seq, mode);',
           "        for (i = 0; i < nv - 3; i++) {", '            printf(" %d", back[i]);', "        }",
           '        printf("\\n");', "        return 0;", "    }",
+          '    if (strcmp(name, "CONSTANTS") == 0) {'] + [
+              f'        printf("{n} %lu\\n", (unsigned long)EXEMPLAR_CAN_{n});'
+              for n in [c for c, _ in CONSTANTS.values()] + [f"CMD_{k}" for k in lay.cmds]
+              + ["CMD_MASK", "NODE_MASK", "UPLOAD_BLOCK_BYTES", "UPLOAD_DATA_OFFSET"]
+              + [f"{k}_CYCLE_TIME_MS" for k in lay.drive_kinds
+                 if attr(lay.message(f"{lay.joints[0].node}_{k}"), "GenMsgCycleTime", 0)]] + [
+          "        return 0;", "    }",
           '    if (strcmp(name, "JOINTS") == 0) {', "        unsigned j;",
           "        for (j = 0; j < EXEMPLAR_CAN_JOINT_COUNT; j++) {",
           '            printf("%s %u %u %u %d\\n", exemplar_can_joints[j].name, exemplar_can_joints[j].node_id,',
@@ -267,29 +201,26 @@ def cantools_snake(name):
     return camel_to_snake_case(name)
 
 
+def write_if_changed(path, text):
+    p = pathlib.Path(path)
+    if not p.is_file() or p.read_text() != text:
+        p.write_text(text)
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description="print the CAN layout, or write exemplar_can_layout.{h,c}")
-    ap.add_argument("--dbc", default=str(DBC))
-    ap.add_argument("--c-out", help="directory for exemplar_can_layout.h and .c")
+    ap = argparse.ArgumentParser(description="write exemplar_can_layout.{h,c} from the DBC")
+    ap.add_argument("--dbc", default=None, help="default: can/exemplar.dbc")
+    ap.add_argument("--c-out", required=True, help="directory for exemplar_can_layout.h and .c")
     ap.add_argument("--c-roundtrip", help="also write this test driver source (tests/python/test_can_dbc.py)")
     a = ap.parse_args(argv)
-    lay = Layout.load(a.dbc)
-    if a.c_out:
-        out = pathlib.Path(a.c_out)
-        out.mkdir(parents=True, exist_ok=True)
-        hdr, src = c_sources(lay)
-        for name, text in ((f"{PREFIX}_layout.h", hdr), (f"{PREFIX}_layout.c", src)):
-            p = out / name
-            if not p.is_file() or p.read_text() != text:
-                p.write_text(text)
-        if a.c_roundtrip:
-            p = pathlib.Path(a.c_roundtrip)
-            text = c_roundtrip_source(lay)
-            if not p.is_file() or p.read_text() != text:
-                p.write_text(text)
-        return 0
-    for i, b in enumerate(lay.buses):
-        print(f"vcan{i} {b}: " + ", ".join(f"{j.name} (node {j.node_id}, slot {j.slot})" for j in lay.bus_joints(b)))
+    lay = Layout.load(a.dbc) if a.dbc else Layout.default()
+    out = pathlib.Path(a.c_out)
+    out.mkdir(parents=True, exist_ok=True)
+    hdr, src = c_sources(lay)
+    write_if_changed(out / f"{PREFIX}_layout.h", hdr)
+    write_if_changed(out / f"{PREFIX}_layout.c", src)
+    if a.c_roundtrip:
+        write_if_changed(a.c_roundtrip, c_roundtrip_source(lay))
     return 0
 
 

@@ -4,14 +4,19 @@
     ack = up.upload(plan_bytes)            # -> {"status": "COMPLETE", ...} or raises UploadRefused / UploadTimeout
 
 Frames: UPLOAD_BEGIN (upload_id, total_size, plan_crc), UPLOAD_DATA (upload_id,
-frame_index, 60 bytes at offset 60 * frame_index), UPLOAD_ACK (upload_id, status,
-next_offset, reason). 16 data frames make a block (960 bytes); the firmware
-acknowledges every completed block (OK, next_offset = end of the block), the
-end of the plan (COMPLETE after the whole-plan CRC-32 and the table checks, or
-REFUSED with the reason), and the first frame after a gap (RESEND, next_offset
-= the first missing byte). A BEGIN with the id, size and CRC of an unfinished
-upload is a probe: its ACK's next_offset says where to go on (resume). The
-uploader sends at most one data frame per millisecond (the bus-load budget).
+frame_index, F bytes at offset F * frame_index), UPLOAD_ACK (upload_id, status,
+next_offset, reason), with F = the DBC's UploadFrameBytes. UploadBlockFrames data
+frames make a block; the firmware acknowledges every completed block (OK,
+next_offset = end of the block), the end of the plan (COMPLETE after the
+whole-plan CRC-32 and the table checks, or REFUSED with the reason), and the first
+frame after a gap (RESEND, next_offset = the first missing byte). A BEGIN with the
+id, size and CRC of an unfinished upload is a probe: its ACK's next_offset says
+where to go on (resume); the uploader probes when no ACK came within
+UploadAckTimeoutMs. It sends data frames no faster than UPLOAD_DATA's BudgetHz
+(the bus-load budget). The status codes are UPLOAD_ACK.status's choices. Every
+number is read from the DBC (exemplar.canbus.layout); the module-level names
+OK, RESEND, COMPLETE, REFUSED, FRAME_BYTES, BLOCK_FRAMES, BLOCK_BYTES are those
+of can/exemplar.dbc, looked up on first use.
 
 UploadReceiver is the firmware side as a pure state machine (no bus): the
 reference for the firmware's CAN port (which maps BEGIN to a probe chunk and
@@ -20,25 +25,57 @@ firmware of the vcan tests.
 """
 from __future__ import annotations
 
-import hashlib
-import pathlib
 import struct
 import time
 import zlib
 
-import cantools
+from exemplar.canbus.layout import DBC, Layout
+from exemplar.formats.upload_id import default_upload_id
 
-from exemplar.plan_table import Reason
+try:  # the plan table module moves to exemplar.formats with the package (issue 11)
+    from exemplar.formats.plan_table import Reason
+except ImportError:
+    from exemplar.plan_table import Reason
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-DBC = ROOT / "can" / "exemplar.dbc"
-FRAME_BYTES = 60
-BLOCK_FRAMES = 16
-BLOCK_BYTES = FRAME_BYTES * BLOCK_FRAMES
-OK, RESEND, COMPLETE, REFUSED = 0, 1, 2, 3
-STATUS = {OK: "OK", RESEND: "RESEND", COMPLETE: "COMPLETE", REFUSED: "REFUSED"}
+__all__ = ["DBC", "Protocol", "UploadRefused", "UploadTimeout", "UploadReceiver", "CanUploader", "can_upload_id",
+           "plan_crc", "data_frames", "REASON_SIZE", "REASON_CRC",
+           "OK", "RESEND", "COMPLETE", "REFUSED", "STATUS", "FRAME_BYTES", "BLOCK_FRAMES", "BLOCK_BYTES"]
 REASON_SIZE = int(Reason.SIZE_MISMATCH)  # plan table reason codes (docs/plan-format.md)
 REASON_CRC = int(Reason.CRC_MISMATCH)
+
+
+class Protocol:
+    """The upload's numbers from a DBC layout: frame and block size, status codes, timing."""
+
+    def __init__(self, lay: Layout):
+        self.layout = lay
+        self.frame_bytes = lay.upload_frame_bytes
+        self.block_frames = lay.upload_block_frames
+        self.block_bytes = lay.upload_block_bytes
+        self.codes = lay.choices("UPLOAD_ACK", "status")          # {"OK": 0, "RESEND": 1, ...}
+        self.OK, self.RESEND = self.codes["OK"], self.codes["RESEND"]
+        self.COMPLETE, self.REFUSED = self.codes["COMPLETE"], self.codes["REFUSED"]
+        self.status_names = {v: k for k, v in self.codes.items()}
+        self.id_bits = lay.message("UPLOAD_BEGIN").get_signal_by_name("upload_id").length
+        self.frame_gap_s = 1.0 / float(lay.message("UPLOAD_DATA").dbc.attributes["BudgetHz"].value)
+        self.ack_timeout_s = lay.upload_ack_timeout_s
+
+    _default = None
+
+    @classmethod
+    def default(cls):
+        if cls._default is None:
+            cls._default = cls(Layout.default())
+        return cls._default
+
+
+def __getattr__(name):  # PEP 562: the module-level names of can/exemplar.dbc, on first use
+    p = Protocol.default()
+    values = {"OK": p.OK, "RESEND": p.RESEND, "COMPLETE": p.COMPLETE, "REFUSED": p.REFUSED, "STATUS": p.status_names,
+              "FRAME_BYTES": p.frame_bytes, "BLOCK_FRAMES": p.block_frames, "BLOCK_BYTES": p.block_bytes}
+    if name in values:
+        return values[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 class UploadRefused(Exception):
@@ -51,9 +88,9 @@ class UploadTimeout(Exception):
     pass
 
 
-def default_upload_id(plan: bytes) -> int:
-    """16 bits of the plan's SHA-256: an uploader that starts again finds its own upload."""
-    return int.from_bytes(hashlib.sha256(plan).digest()[:2], "little")
+def can_upload_id(plan: bytes, proto: Protocol = None) -> int:
+    """exemplar.formats.upload_id's one rule, as wide as the DBC's UPLOAD_BEGIN.upload_id (16 bits)."""
+    return default_upload_id(plan, bits=(proto or Protocol.default()).id_bits)
 
 
 def plan_crc(plan: bytes) -> int:
@@ -61,10 +98,11 @@ def plan_crc(plan: bytes) -> int:
     return struct.unpack_from("<I", plan, len(plan) - 4)[0]
 
 
-def data_frames(plan: bytes, upload_id: int, first: int = 0):
+def data_frames(plan: bytes, upload_id: int, first: int = 0, proto: Protocol = None):
     """(frame_index, UPLOAD_DATA signal dict) from frame `first` to the end."""
-    for k in range(first, (len(plan) + FRAME_BYTES - 1) // FRAME_BYTES):
-        chunk = plan[k * FRAME_BYTES:(k + 1) * FRAME_BYTES].ljust(FRAME_BYTES, b"\0")
+    n = (proto or Protocol.default()).frame_bytes
+    for k in range(first, (len(plan) + n - 1) // n):
+        chunk = plan[k * n:(k + 1) * n].ljust(n, b"\0")
         sig = {"upload_id": upload_id, "frame_index": k}
         sig.update({f"data_{i:02d}": b for i, b in enumerate(chunk)})
         yield k, sig
@@ -73,8 +111,9 @@ def data_frames(plan: bytes, upload_id: int, first: int = 0):
 class UploadReceiver:
     """The firmware side; feed it decoded BEGIN / DATA signals, send back the ACKs it returns."""
 
-    def __init__(self, capacity=4 << 20):
+    def __init__(self, capacity=4 << 20, layout: Layout = None):
         self.capacity = capacity
+        self.p = Protocol(layout) if layout else Protocol.default()
         self.status = None  # None: no upload; OK: in progress; COMPLETE; REFUSED
         self.upload_id = self.total = self.crc = self.next = self.reason = 0
         self.buf = bytearray()
@@ -83,11 +122,12 @@ class UploadReceiver:
 
     def _ack(self, status):
         return {"upload_id": self.upload_id, "status": status, "next_offset": self.next,
-                "reason": self.reason if status == REFUSED else 0}
+                "reason": self.reason if status == self.p.REFUSED else 0}
 
     def begin(self, s):
         same = (self.status is not None and s["upload_id"] == self.upload_id and s["total_size"] == self.total
                 and s["plan_crc"] == self.crc)
+        OK, REFUSED = self.p.OK, self.p.REFUSED
         if same and self.status != REFUSED:
             self.gap_reported = False
             return self._ack(self.status)          # probe: resume from next_offset
@@ -101,6 +141,8 @@ class UploadReceiver:
 
     def data(self, s):
         """The ACK to send for this UPLOAD_DATA, or None."""
+        OK, RESEND, COMPLETE, REFUSED = self.p.OK, self.p.RESEND, self.p.COMPLETE, self.p.REFUSED
+        FRAME_BYTES, BLOCK_BYTES = self.p.frame_bytes, self.p.block_bytes
         if self.status != OK or s["upload_id"] != self.upload_id:
             self.stray += 1
             return None
@@ -125,16 +167,22 @@ class UploadReceiver:
 
     @property
     def plan(self):
-        return bytes(self.buf) if self.status == COMPLETE else None
+        return bytes(self.buf) if self.status == self.p.COMPLETE else None
 
 
 class CanUploader:
     """The host side on a python-can bus (the torso interface)."""
 
-    def __init__(self, bus, db=None, frame_gap_s=1e-3, timeout_s=0.5, retries=5):
+    def __init__(self, bus, db=None, frame_gap_s=None, timeout_s=None, retries=5):
+        """db: a cantools Database (default can/exemplar.dbc); frame_gap_s: the pause after each data
+        frame (default 1 / UPLOAD_DATA's BudgetHz); timeout_s: wait for an UPLOAD_ACK this long, then
+        probe (default UploadAckTimeoutMs); retries: probes before UploadTimeout."""
         import can  # noqa: F401 (python-can: the bus's Message type)
         self.bus = bus
-        self.db = db or cantools.database.load_file(str(DBC))
+        self.p = Protocol(Layout(db)) if db is not None else Protocol.default()
+        self.db = self.p.layout.db
+        frame_gap_s = self.p.frame_gap_s if frame_gap_s is None else frame_gap_s
+        timeout_s = self.p.ack_timeout_s if timeout_s is None else timeout_s
         self.begin_msg = self.db.get_message_by_name("UPLOAD_BEGIN")
         self.data_msg = self.db.get_message_by_name("UPLOAD_DATA")
         self.ack_msg = self.db.get_message_by_name("UPLOAD_ACK")
@@ -172,7 +220,9 @@ class CanUploader:
     def upload(self, plan: bytes, upload_id=None, stop_after_frames=None):
         """Upload the plan; returns the COMPLETE ack. stop_after_frames: send only that many data
         frames and return None (a cut upload, for tests)."""
-        upload_id = default_upload_id(plan) if upload_id is None else upload_id
+        OK, RESEND, COMPLETE, REFUSED = self.p.OK, self.p.RESEND, self.p.COMPLETE, self.p.REFUSED
+        FRAME_BYTES, BLOCK_BYTES = self.p.frame_bytes, self.p.block_bytes
+        upload_id = can_upload_id(plan, self.p) if upload_id is None else upload_id
         a = self._begin(plan, upload_id)
         tries = 0
         while True:
@@ -183,7 +233,7 @@ class CanUploader:
             nxt = a["next_offset"]
             block_end = min((nxt // BLOCK_BYTES + 1) * BLOCK_BYTES, len(plan))
             a = None
-            for k, sig in data_frames(plan, upload_id, nxt // FRAME_BYTES):
+            for k, sig in data_frames(plan, upload_id, nxt // FRAME_BYTES, self.p):
                 if k * FRAME_BYTES >= block_end:
                     break
                 if stop_after_frames is not None and self.sent_frames >= stop_after_frames:

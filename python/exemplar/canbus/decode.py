@@ -1,6 +1,6 @@
 """Decode candump logs (`candump -l` / `candump -L`) with can/exemplar.dbc.
 
-    python -m exemplar.can_decode LOG [--dbc FILE] [--json] [--message NAME]...
+    python -m exemplar.canbus.decode LOG [--dbc FILE] [--json] [--message NAME]...
 
 One line per frame: time, interface, message name and its signals with units
 (choices by name). Frames the DBC does not know, frames of a wrong length and
@@ -17,8 +17,7 @@ import sys
 
 import cantools
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-DBC = ROOT / "can" / "exemplar.dbc"
+from exemplar.canbus.layout import DBC
 LINE = re.compile(r"^\((?P<ts>[0-9.]+)\)\s+(?P<iface>\S+)\s+(?P<id>[0-9A-Fa-f]+)(?P<sep>##?)(?P<rest>\S*)")
 CAN_ERR_FLAG = 0x20000000
 

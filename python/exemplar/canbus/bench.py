@@ -3,7 +3,7 @@ the CAN FD round trip between two processes on vcan, measured by
 build/bin/exemplar-can-ping (C, raw sockets) inside tests/vcan/run.sh, once
 waiting in poll() and once busy-polling, with the VM's boot time.
 
-    python -m exemplar.can_bench [--count N] [--no-vcan]
+    python -m exemplar.canbus.bench [--count N] [--no-vcan]
 Exit status non-zero if a bus is over its limit or the round trip could not be measured (and why).
 """
 import argparse
@@ -13,9 +13,9 @@ import re
 import subprocess
 import sys
 
-from exemplar import can_load
+from exemplar.canbus import bus_load
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+ROOT = pathlib.Path(__file__).resolve().parents[3]
 RUN = ROOT / "tests" / "vcan" / "run.sh"
 PING = ROOT / "build" / "bin" / "exemplar-can-ping"
 
@@ -33,7 +33,7 @@ def main(argv=None):
     ap.add_argument("--count", type=int, default=2000)
     ap.add_argument("--no-vcan", action="store_true", help="only the load table")
     a = ap.parse_args(argv)
-    status = can_load.main([])
+    status = bus_load.main([])
     if a.no_vcan:
         return status
     if not PING.is_file():

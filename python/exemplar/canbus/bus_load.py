@@ -1,6 +1,6 @@
 """Worst-case CAN bus load per bus, from can/exemplar.dbc alone.
 
-    python -m exemplar.can_load [--dbc FILE] [--detail]
+    python -m exemplar.canbus.bus_load [--dbc FILE] [--detail]
 
 The schedule is in the DBC: every message names its bus (attribute `Bus`, `*`
 for every bus) and the frame rate the budget counts (`BudgetHz`: the cycle rate
@@ -31,13 +31,11 @@ Counting all 4 possible arbitration-phase stuff bits at the slow rate is the
 worst placement, so this bounds the real worst case from above.
 """
 import argparse
-import pathlib
 import sys
 
 import cantools
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-DBC = ROOT / "can" / "exemplar.dbc"
+from exemplar.canbus.layout import DBC, ROOT, attr
 
 
 def classic_bits(n):
@@ -54,12 +52,6 @@ def fd_bits(n):
     return nominal, data
 
 
-def attr(obj, name, default=None):
-    """A DBC attribute's value set on obj (database, node or message), else default."""
-    a = obj.dbc.attributes.get(name) if obj.dbc else None
-    return default if a is None else a.value
-
-
 def load_db(path=DBC):
     return cantools.database.load_file(str(path), strict=True)
 
@@ -72,7 +64,7 @@ def bus_config(db):
         "buses": names,
         "arbitration_bitrate": int(attr(db, "Baudrate")),
         "data_bitrate": int(attr(db, "BaudrateCANFD")),
-        "limit_percent": float(attr(db, "BusLoadLimit", 50)),
+        "limit_percent": float(attr(db, "BusLoadLimit")),
     }
 
 
