@@ -14,12 +14,12 @@
 namespace exemplar::sim {
 namespace {
 
-constexpr int kHeartbeatSteps = 10;     // 10 ms at 1 kHz (the DBC's GenMsgCycleTime)
+constexpr int kHeartbeatSteps = static_cast<int>(EXEMPLAR_CAN_HEARTBEAT_CYCLE_TIME_MS);  // at 1 kHz
 constexpr int64_t kTxBudgetUs = 300;    // ENOBUFS retries of one state's frames stop after this
-constexpr uint32_t kUnusedCmd = 0x1F;   // bad_frames: an id no node sends
+constexpr uint32_t kUnusedCmd = EXEMPLAR_CAN_CMD_MASK;  // bad_frames: an id no node sends (test_can_dbc.py)
 
 can_filter node_filter(uint32_t node) {
-  return can_filter{EXEMPLAR_CAN_ID(node, 0), 0x7E0u | CAN_EFF_FLAG | CAN_RTR_FLAG};
+  return can_filter{EXEMPLAR_CAN_ID(node, 0), EXEMPLAR_CAN_NODE_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG};
 }
 
 std::string bus_name(int b) { return exemplar_can_buses[b].name; }

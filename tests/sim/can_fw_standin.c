@@ -71,9 +71,9 @@ static int open_bus(const char *ifname)
     }
     /* FEEDBACK (cmd 9) and HEARTBEAT (cmd 1) of every node 1..31 */
     f[0].can_id = EXEMPLAR_CAN_CMD_FEEDBACK;
-    f[0].can_mask = 0x1F | CAN_EFF_FLAG | CAN_RTR_FLAG;
+    f[0].can_mask = EXEMPLAR_CAN_CMD_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
     f[1].can_id = EXEMPLAR_CAN_CMD_HEARTBEAT;
-    f[1].can_mask = 0x1F | CAN_EFF_FLAG | CAN_RTR_FLAG;
+    f[1].can_mask = EXEMPLAR_CAN_CMD_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
     setsockopt(s, SOL_CAN_RAW, CAN_RAW_FILTER, f, sizeof f);
     memset(&addr, 0, sizeof addr);
     addr.can_family = AF_CAN;

@@ -76,9 +76,9 @@ static int open_if(const char *name, int rx)
     setsockopt(s, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &one, sizeof one);
     if (rx) { /* SERVO (node 0) and REQUESTs to any drive */
         f[n].can_id = 0;
-        f[n++].can_mask = 0x7E0u | CAN_EFF_FLAG | CAN_RTR_FLAG;
+        f[n++].can_mask = EXEMPLAR_CAN_NODE_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
         f[n].can_id = EXEMPLAR_CAN_CMD_REQUEST;
-        f[n++].can_mask = 0x01Fu | CAN_EFF_FLAG | CAN_RTR_FLAG;
+        f[n++].can_mask = EXEMPLAR_CAN_CMD_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
     }
     setsockopt(s, SOL_CAN_RAW, CAN_RAW_FILTER, f, (socklen_t)((size_t)n * sizeof f[0]));
     fcntl(s, F_SETFL, fcntl(s, F_GETFL, 0) | O_NONBLOCK);
@@ -173,7 +173,7 @@ static void send_junk(void)
 static int take(int bus, uint8_t *seq, FILE *log)
 {
     struct canfd_frame f;
-    const uint32_t id_req_mask = 0x1Fu;
+    const uint32_t id_req_mask = EXEMPLAR_CAN_CMD_MASK;
     if (read(sock[bus], &f, sizeof f) <= 0) return -2;
     if ((f.can_id & id_req_mask) == EXEMPLAR_CAN_CMD_REQUEST && EXEMPLAR_CAN_NODE_OF(f.can_id) != 0) {
         const int j = exemplar_can_joint_of_node(EXEMPLAR_CAN_NODE_OF(f.can_id));
@@ -256,9 +256,9 @@ static int lockstep(int argc, char **argv)
             }
             send_feedback(j, seq, k, &qr[j], &qdr[j]);
         }
-        if (k % 10 == 0)
+        if (k % (long)EXEMPLAR_CAN_HEARTBEAT_CYCLE_TIME_MS == 0)
             for (j = 0; j < NJ; ++j)
-                if (j + 1 != silent) send_heartbeat(j, (uint8_t)(k / 10), (uint8_t)(seq - 1u));
+                if (j + 1 != silent) send_heartbeat(j, (uint8_t)(k / (long)EXEMPLAR_CAN_HEARTBEAT_CYCLE_TIME_MS), (uint8_t)(seq - 1u));
         memset(got, 0, sizeof got);
         last_send = t0;
         while (ngot < (int)NB && !stop) {
@@ -356,7 +356,7 @@ static int echo(int argc, char **argv)
         if (t >= next_hb) {
             for (j = 0; j < NJ; ++j) send_heartbeat(j, hb, 0);
             hb++;
-            next_hb += 0.010;
+            next_hb += EXEMPLAR_CAN_HEARTBEAT_CYCLE_TIME_MS * 1e-3;
         }
     }
     if (log) fclose(log);

@@ -23,15 +23,15 @@ static int bus_filters(unsigned bus, struct can_filter *f, int max)
     for (j = 0; j < EXEMPLAR_CAN_JOINT_COUNT && n < max; ++j) {
         if (exemplar_can_joints[j].bus != bus) continue;
         f[n].can_id = (canid_t)EXEMPLAR_CAN_ID(exemplar_can_joints[j].node_id, 0);
-        f[n].can_mask = 0x7E0u | CAN_EFF_FLAG | CAN_RTR_FLAG;
+        f[n].can_mask = EXEMPLAR_CAN_NODE_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
         ++n;
     }
     if (bus == EXEMPLAR_CAN_BUS_TORSO && n + 2 <= max) {
         f[n].can_id = (canid_t)EXEMPLAR_CAN_ID(EXEMPLAR_CAN_NODE_VISION, 0);
-        f[n].can_mask = 0x7E0u | CAN_EFF_FLAG | CAN_RTR_FLAG;
+        f[n].can_mask = EXEMPLAR_CAN_NODE_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
         ++n;
         f[n].can_id = (canid_t)EXEMPLAR_CAN_ID(EXEMPLAR_CAN_NODE_FW, 0);
-        f[n].can_mask = 0x7E0u | CAN_EFF_FLAG | CAN_RTR_FLAG;
+        f[n].can_mask = EXEMPLAR_CAN_NODE_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
         ++n;
     }
     return n;
