@@ -11,8 +11,10 @@ namespace {
 
 // The DBC's signal ranges (can/exemplar.dbc): encode does not saturate.
 double clamp(double v, double lo, double hi) { return std::isfinite(v) ? std::min(hi, std::max(lo, v)) : 0.0; }
-constexpr double kPosMax = 4.194302, kVelMax = 32.767, kTorqueMax = 163.835, kThetaMax = 8.388607, kPosMMax = 3.2767;
-constexpr double kAgeMax = 16.777215, kQuatMax = 1.999938964844;
+constexpr double kPosMax = EXEMPLAR_CAN_FEEDBACK_POSITION_MAX, kVelMax = EXEMPLAR_CAN_FEEDBACK_VELOCITY_MAX,
+                 kTorqueMax = EXEMPLAR_CAN_FEEDBACK_TORQUE_MAX, kThetaMax = EXEMPLAR_CAN_BOX_STATE_THETA_MAX,
+                 kPosMMax = EXEMPLAR_CAN_BOX_STATE_POSITION_X_MAX;
+constexpr double kAgeMax = EXEMPLAR_CAN_BOX_STATE_CAPTURE_AGE_MAX, kQuatMax = EXEMPLAR_CAN_BOX_STATE_QUAT_W_MAX;
 
 uint32_t cmd_id(int node, uint32_t cmd) { return EXEMPLAR_CAN_ID(static_cast<uint32_t>(node), cmd); }
 

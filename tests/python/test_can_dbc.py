@@ -233,6 +233,14 @@ def test_c_constants_are_the_dbcs(lay, roundtrip):
     assert int(c["UPLOAD_BLOCK_BYTES"]) == lay.upload_block_bytes
     assert int(c["UPLOAD_DATA_OFFSET"]) == lay.upload_data_offset
     assert int(c["HEARTBEAT_CYCLE_TIME_MS"]) == attr(lay.message(f"{lay.joints[0].node}_HEARTBEAT"), "GenMsgCycleTime")
+    fb = lay.message(f"{lay.joints[0].node}_FEEDBACK")
+    box = lay.message("BOX_STATE")
+    torque = lay.servo_message(lay.buses[0]).get_signal_by_name(f"{lay.bus_joints(lay.buses[0])[0].name}_torque")
+    for name, sig in [("FEEDBACK_POSITION", fb.get_signal_by_name("position")),
+                      ("FEEDBACK_TORQUE", fb.get_signal_by_name("torque")), ("SERVO_TORQUE", torque),
+                      ("BOX_STATE_THETA", box.get_signal_by_name("theta")),
+                      ("BOX_STATE_QUAT_W", box.get_signal_by_name("quat_w"))]:
+        assert float(c[f"{name}_MIN"]) == sig.minimum and float(c[f"{name}_MAX"]) == sig.maximum, name
 
 
 def test_dbc_survives_a_cantools_round_trip(lay, tmp_path):

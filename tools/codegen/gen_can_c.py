@@ -44,6 +44,10 @@ def c_sources(lay):
     for name, val in lay.cmds.items():
         h.append(f"#define EXEMPLAR_CAN_CMD_{name} 0x{val:02x}u  /* {lay.cmd_attrs[name]} */")
     h.append(f"#define EXEMPLAR_CAN_SERVO_MAX_JOINTS {max(len(lay.bus_joints(b)) for b in lay.buses)}u")
+    h.append("/* Physical ranges of the scaled signals (encode does not saturate: clamp first). */")
+    for name, lo, hi in signal_ranges(lay):
+        h.append(f"#define EXEMPLAR_CAN_{name}_MIN ({c_double(lo)})")
+        h.append(f"#define EXEMPLAR_CAN_{name}_MAX ({c_double(hi)})")
     for i, b in enumerate(lay.buses):
         h.append(f"#define EXEMPLAR_CAN_BUS_{b.upper()} {i}u")
     for j in lay.joints:
@@ -133,6 +137,44 @@ def c_sources(lay):
     return "\n".join(h), "\n".join(c)
 
 
+def signal_ranges(lay):
+    """(C name, minimum, maximum) of every scaled signal: the drive kinds under their alias
+    (FEEDBACK_POSITION), the SERVO torque once (one scale for all, test_can_dbc.py), and the
+    signals of the other messages (BOX_STATE_THETA, ...)."""
+    out = []
+    joint_nodes = {j.node for j in lay.joints}
+    first = lay.joints[0].node
+    servo = lay.servo_message(lay.buses[0])
+    for m in lay.db.messages:
+        node = attr(m, "Node")
+        if m.name.startswith("SERVO_"):
+            if m is not servo:
+                continue
+            sigs = [("SERVO_TORQUE", s) for s in m.signals if s.name.endswith("_torque")][:1]
+        elif node in joint_nodes:
+            if node != first:
+                continue
+            kind = lay.message_kind(m)
+            sigs = [(f"{kind}_{s.name.upper()}", s) for s in m.signals]
+        else:
+            sigs = [(f"{m.name}_{s.name.upper()}", s) for s in m.signals]
+        out += [(n, s.minimum, s.maximum) for n, s in sigs
+                if s.scale != 1 and s.minimum is not None and s.maximum is not None]
+    return out
+
+
+def constant_names(lay):
+    """The integer macros of the header after EXEMPLAR_CAN_ (the test driver prints them)."""
+    return ([c for c, _ in CONSTANTS.values()] + [f"CMD_{k}" for k in lay.cmds]
+            + ["CMD_MASK", "NODE_MASK", "UPLOAD_BLOCK_BYTES", "UPLOAD_DATA_OFFSET"]
+            + [f"{k}_CYCLE_TIME_MS" for k in lay.drive_kinds
+               if attr(lay.message(f"{lay.joints[0].node}_{k}"), "GenMsgCycleTime", 0)])
+
+
+def c_double(v):
+    return repr(float(v))
+
+
 def c_type(sig):
     bits = 8 if sig.length <= 8 else 16 if sig.length <= 16 else 32 if sig.length <= 32 else 64
     return f"{'' if sig.is_signed else 'u'}int{bits}_t"
@@ -175,11 +217,9 @@ def c_roundtrip_source(lay):
           "        for (i = 0; i < nv - 3; i++) {", '            printf(" %d", back[i]);', "        }",
           '        printf("\\n");', "        return 0;", "    }",
           '    if (strcmp(name, "CONSTANTS") == 0) {'] + [
-              f'        printf("{n} %lu\\n", (unsigned long)EXEMPLAR_CAN_{n});'
-              for n in [c for c, _ in CONSTANTS.values()] + [f"CMD_{k}" for k in lay.cmds]
-              + ["CMD_MASK", "NODE_MASK", "UPLOAD_BLOCK_BYTES", "UPLOAD_DATA_OFFSET"]
-              + [f"{k}_CYCLE_TIME_MS" for k in lay.drive_kinds
-                 if attr(lay.message(f"{lay.joints[0].node}_{k}"), "GenMsgCycleTime", 0)]] + [
+              f'        printf("{n} %lu\\n", (unsigned long)EXEMPLAR_CAN_{n});' for n in constant_names(lay)] + [
+              f'        printf("{n}_MIN %.17g\\n{n}_MAX %.17g\\n", EXEMPLAR_CAN_{n}_MIN, EXEMPLAR_CAN_{n}_MAX);'
+              for n, _, _ in signal_ranges(lay)] + [
           "        return 0;", "    }",
           '    if (strcmp(name, "JOINTS") == 0) {', "        unsigned j;",
           "        for (j = 0; j < EXEMPLAR_CAN_JOINT_COUNT; j++) {",
