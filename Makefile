@@ -31,11 +31,11 @@ bench: build
 	@$(BUILD)/bin/exemplar-bench-plan
 	@$(BUILD)/bin/exemplar-bench-fw
 	@$(BUILD)/bin/exemplar-bench-sim
-	@$(PY) -m exemplar.bench_closed_loop
-	@$(PY) -m exemplar.can_bench
-	@$(PY) -m exemplar.can_fw_bench
+	@$(PY) -m exemplar.run.bench
+	@$(PY) -m exemplar.canbus.bench
+	@$(PY) -m exemplar.canbus.fw_bench
 	@sim/bench/bench_sim_can.sh
-	@$(PY) -m exemplar.run_can --bench
+	@$(PY) -m exemplar.run.bench --can
 
 clean:
 	rm -rf $(BUILD) out

@@ -3,9 +3,10 @@
 #   1. Debian packages listed in tools/apt-packages.txt (only the missing ones;
 #      as root it runs apt-get, otherwise it prints the exact line and stops);
 #   2. the project .venv with the pinned wheels of tools/requirements.txt
-#      (re-installed only when that file changes), and a .pth file that puts
-#      tools/ (the `exemplar` package) and the generated LCM Python types
-#      (build/lcmtypes/python, `exemplar_lcm`) on the venv's path.
+#      (re-installed only when that file changes);
+#   3. the project's own Python distribution, python/ (packages `exemplar` and
+#      the build-generated `exemplar_lcm`), installed editable:
+#      `pip install -e python` (again only when python/pyproject.toml changes).
 # Safe to run on every `make`: when everything is there it prints nothing.
 set -euo pipefail
 
@@ -42,9 +43,14 @@ if [[ ! -x $venv/bin/python || ! -f $stamp || $(cat "$stamp") != "$want" ]]; the
 fi
 
 site=$("$venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
-pth="$site/exemplar-tools.pth"
-want_pth=$(printf '%s\n%s' "$root/tools" "$root/build/lcmtypes/python")
-[[ -f $pth && $(cat "$pth") == "$want_pth" ]] || echo "$want_pth" > "$pth"
+rm -f "$site/exemplar-tools.pth"  # what bootstrap wrote before python/ was a package
+stamp="$venv/.exemplar-editable"
+want="$root/python $(sha256sum "$root/python/pyproject.toml" | cut -d' ' -f1)"
+if [[ ! -f $stamp || $(cat "$stamp") != "$want" ]] || ! ls "$site"/__editable__.exemplar-*.pth >/dev/null 2>&1; then
+  echo "bootstrap: pip install -e python" >&2
+  "$venv/bin/python" -m pip install -q -e "$root/python"
+  echo "$want" > "$stamp"
+fi
 
 # The wheel's lcm-gen must be the one the build uses (Debian's 1.3.1 may sit in /usr).
 [[ -x $venv/bin/lcm-gen ]] || { echo "bootstrap: $venv/bin/lcm-gen missing after install" >&2; exit 1; }

@@ -36,9 +36,9 @@ void write_report(const std::string& dir, const Plan& plan, const Demonstration&
     std::fprintf(stderr, "report: %s/{summary,regions,forces,joints}.json (no plots)\n", dir.c_str());
     return;
   }
-  run_python_module("exemplar.plot_regions", {dir + "/regions.json", dir + "/regions.png"});
-  run_python_module("exemplar.plot_forces", {dir + "/forces.json", dir + "/fig3-forces.png"});
-  run_python_module("exemplar.plot_joints", {dir + "/joints.json", dir + "/joints.png"});
+  run_python_module("exemplar.plots.regions", {dir + "/regions.json", dir + "/regions.png"});
+  run_python_module("exemplar.plots.forces", {dir + "/forces.json", dir + "/fig3-forces.png"});
+  run_python_module("exemplar.plots.joints", {dir + "/joints.json", dir + "/joints.png"});
   std::fprintf(stderr, "report: %s/{summary.json, regions.png, fig3-forces.png, joints.png}\n", dir.c_str());
 }
 

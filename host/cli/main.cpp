@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
       const Json doc = regions_json(pb, r, select);
       cli::write_json(doc, out_path);
       summarize(pb, r);
-      if (!plot_path.empty()) plot("exemplar.plot_regions", doc, out_path, plot_path);
+      if (!plot_path.empty()) plot("exemplar.plots.regions", doc, out_path, plot_path);
     } else if (*beta) {
       const std::vector<EdgePoint> pts = parse_points(read_json_file(points_path), pb.target);
       const RegionPlanner planner(pb);
@@ -155,7 +155,7 @@ int main(int argc, char** argv) {
         else if (k == n || k % std::max(1, n / 4) == 0) std::fprintf(stderr, "sweep: %d/%d\n", k, n);
       });
       cli::write_json(doc, out_path);
-      if (!plot_path.empty()) plot("exemplar.plot_sweep", doc, out_path, plot_path);
+      if (!plot_path.empty()) plot("exemplar.plots.sweep", doc, out_path, plot_path);
     }
   } catch (const InputError& e) {
     std::cerr << "exemplar-plan: error: " << e.what() << "\n";

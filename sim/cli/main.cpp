@@ -1,6 +1,6 @@
 // exemplar-sim: load the inputs, build the world, open the transport (LCM, or
 // SocketCAN with truth and status on LCM) and run the loop until the duration
-// or a signal; a summary line on stderr at the end.
+// or a signal; a summary line on stderr and a sim_timing_t at the end.
 #include "sim_options.hpp"
 
 #include "can_transport.hpp"
@@ -12,6 +12,7 @@
 #include "truth_log.hpp"
 
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cmath>
 #include <cstdio>
@@ -97,6 +98,21 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "exemplar-sim: real time: %lld steps more than 1 ms late, the latest %.3f ms\n",
                    static_cast<long long>(s.late_steps), static_cast<double>(s.max_lateness_us) * 1e-3);
     if (!transport.counters().empty()) std::fprintf(stderr, "exemplar-sim: %s\n", transport.counters().c_str());
+    exemplar::sim_timing_t timing{};  // the same numbers as a message (EXEMPLAR_SIM_TIMING) for the host
+    timing.utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                       std::chrono::system_clock::now().time_since_epoch()).count();
+    timing.sim_utime = std::llround(world.time() * 1e6);
+    timing.lockstep = opt.loop.lockstep;
+    timing.steps = s.steps;
+    timing.commanded_steps = s.commanded_steps;
+    timing.wall_seconds = s.wall_seconds;
+    timing.limp_episodes = s.limp_episodes;
+    timing.stale_commands = s.stale_commands;
+    timing.bad_commands = s.bad_commands;
+    timing.rx_errors = transport.rx_errors();
+    timing.late_steps = s.late_steps;
+    timing.max_lateness_us = s.max_lateness_us;
+    transport.publish(timing);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "exemplar-sim: error: %s\n", e.what());

@@ -50,6 +50,7 @@ class CanTransport : public Transport {
   void publish(const exemplar::box_state_t& m) override;
   void publish(const exemplar::sim_truth_t& m) override { lcm_.publish(m); }
   void publish(const exemplar::sim_status_t& m) override { lcm_.publish(m); }
+  void publish(const exemplar::sim_timing_t& m) override { lcm_.publish(m); }
 
   bool poll(int64_t timeout_us) override;
   std::vector<exemplar::joint_command_t> take_commands() override;

@@ -1,5 +1,5 @@
 // The simulator's LCM face (channels and messages of lcmtypes/README.md):
-// joint_state_t, box_state_t, sim_truth_t and sim_status_t out, joint_command_t
+// joint_state_t, box_state_t, sim_truth_t, sim_status_t and sim_timing_t out, joint_command_t
 // in (the default transport; also the truth and status side of CanTransport). Incoming commands are decoded here (an undecodable one is counted, not
 // fatal) and queued until the loop takes them; waiting is poll() on LCM's
 // file descriptor with a microsecond timeout.
@@ -21,6 +21,7 @@ inline constexpr const char* kJointCommand = "EXEMPLAR_JOINT_COMMAND";
 inline constexpr const char* kBoxState = "EXEMPLAR_BOX_STATE";
 inline constexpr const char* kSimTruth = "EXEMPLAR_SIM_TRUTH";
 inline constexpr const char* kSimStatus = "EXEMPLAR_SIM_STATUS";
+inline constexpr const char* kSimTiming = "EXEMPLAR_SIM_TIMING";
 }  // namespace channel
 
 class LcmTransport : public Transport {
@@ -33,6 +34,7 @@ class LcmTransport : public Transport {
   void publish(const exemplar::box_state_t& m) override { lcm_.publish(channel::kBoxState, &m); }
   void publish(const exemplar::sim_truth_t& m) override { lcm_.publish(channel::kSimTruth, &m); }
   void publish(const exemplar::sim_status_t& m) override { lcm_.publish(channel::kSimStatus, &m); }
+  void publish(const exemplar::sim_timing_t& m) override { lcm_.publish(channel::kSimTiming, &m); }
 
   bool poll(int64_t timeout_us) override;
   std::vector<exemplar::joint_command_t> take_commands() override;

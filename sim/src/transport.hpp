@@ -8,6 +8,7 @@
 #include "exemplar/joint_command_t.hpp"
 #include "exemplar/joint_state_t.hpp"
 #include "exemplar/sim_status_t.hpp"
+#include "exemplar/sim_timing_t.hpp"
 #include "exemplar/sim_truth_t.hpp"
 
 #include <Eigen/Core>
@@ -26,6 +27,7 @@ class Transport {
   virtual void publish(const exemplar::box_state_t& m) = 0;
   virtual void publish(const exemplar::sim_truth_t& m) = 0;
   virtual void publish(const exemplar::sim_status_t& m) = 0;
+  virtual void publish(const exemplar::sim_timing_t& m) = 0;  // once, at the end of the run
 
   // Waits up to timeout_us (0: just looks) for traffic and handles all of it.
   // Returns true if a joint command arrived.

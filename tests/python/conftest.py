@@ -75,7 +75,7 @@ def shipped_plan_file(run_plan, tmp_path_factory):
 @pytest.fixture
 def ns(fw):
     """A fresh private network namespace (loopback + multicast route) for LCM between processes."""
-    from exemplar.netns import NetNamespace
+    from exemplar.procs.netns import NetNamespace
 
     ok, why = NetNamespace.available()
     if not ok:

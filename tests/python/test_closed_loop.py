@@ -1,7 +1,7 @@
 """Hardware-in-the-loop style tests of the closed loop over LCM (issue 6): the
 real planner, firmware and simulator as processes, LCM multicast on loopback
 inside private network namespaces (exemplar.run makes one per run), success
-judged from the simulator's ground truth (exemplar.success).
+judged from the simulator's ground truth (exemplar.run.success).
 
 - success on the shipped targets (the example box, taller, wider, heavier, the
   pentagonal prism, mu_hand 0.35, and the 0.30 x 0.52 m box);
@@ -20,10 +20,11 @@ import sys
 import numpy as np
 import pytest
 
-from exemplar.fw_upload import FAULT_BITS, FirmwareLink, FirmwareProcess, STATE_IDS
+from exemplar.formats.fw_codes import Mode, Upload
+from exemplar.run.fw_upload import FAULT_BITS, FirmwareLink, FirmwareProcess, STATE_IDS
 
 TARGETS = ["box-example", "box-30x52", "box-tall", "box-wide", "box-heavy", "prism-pentagon", "box-slippery-hands"]
-SAFE, TORQUE = 2, 1
+SAFE, TORQUE = Mode.SAFE, Mode.TORQUE
 
 
 def run(repo_root, target, out, *extra, timeout=240):
@@ -63,7 +64,7 @@ def test_the_task_succeeds(repo_root, tmp_path, target):
 
 @pytest.mark.parametrize("family", ["offset", "vision", "friction"])
 def test_robustness_nine_of_ten_seeded_trials(repo_root, tmp_path, family):
-    r = subprocess.run([sys.executable, "-m", "exemplar.trials", str(repo_root / "data/demonstration.json"),
+    r = subprocess.run([sys.executable, "-m", "exemplar.run.trials", str(repo_root / "data/demonstration.json"),
                         str(repo_root / "data/targets/box-30x52.json"), "--family", family, "--trials", "10",
                         "--need", "9", "--jobs", "2", "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
     print(r.stdout)
@@ -118,7 +119,7 @@ def test_vision_stopping_makes_the_firmware_hold(repo_root, tmp_path):
 
 def test_a_corrupt_plan_upload_is_never_armed(repo_root, tmp_path, ns):
     """The real firmware and simulator and lcm-logger; one byte of the plan flipped in flight."""
-    from exemplar.netns import LCM_URL, lcm_tool
+    from exemplar.procs.netns import LCM_URL, lcm_tool
 
     out = tmp_path / "corrupt"
     out.mkdir()
@@ -141,7 +142,7 @@ def test_a_corrupt_plan_upload_is_never_armed(repo_root, tmp_path, ns):
     try:
         link.wait_status(lambda s: s.joint_state_step >= 0, 5, "the first joint state")
         ack = link.upload(bytes(bad), check=False)
-        assert ack.status != 2, "a corrupt plan was accepted as COMPLETE"
+        assert ack.status != Upload.COMPLETE, "a corrupt plan was accepted as COMPLETE"
         load = link.command("load", check=False)
         arm = link.command("arm", check=False)
         assert load.state != STATE_IDS["LOADED"] and arm.state not in (STATE_IDS["ARMED"], STATE_IDS["RUNNING"])

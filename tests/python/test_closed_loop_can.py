@@ -4,14 +4,14 @@ example box and the 0.30 x 0.52 m box, with the same success criteria.
 
 One tests/vcan/run.sh boot (a QEMU/TCG VM on a kernel without vcan, else a
 network namespace) with ten vcan buses runs both closed loops at once, each
-`python -m exemplar.run DEMO TARGET --transport can` (tools/exemplar/run_can.py)
+`python -m exemplar.run DEMO TARGET --transport can` (python/exemplar/run/can_link.py)
 on its own five buses: the real exemplar-fw --transport can --lockstep, the
 real exemplar-sim --transport can --lockstep --brakes playing the 17 drives and
 the vision node, the host measuring the box from BOX_STATE frames, uploading
 the plan by the CAN block transfer and commanding by FW_COMMAND / FW_STATUS, a
 candump log of the five buses. The tests judge result.json (the simulator's
-truth, exemplar.success) and decode the candump logs on the host with
-exemplar.can_decode (Python under TCG decodes ~1000 frames/s; a run has ~160 000).
+truth, exemplar.run.success) and decode the candump logs on the host with
+exemplar.canbus.decode (Python under TCG decodes ~1000 frames/s; a run has ~160 000).
 
 -cpu Nehalem: QEMU 7.2's TCG emulates the AVX2/FMA code glibc picks under
 -cpu max slowly; the loop runs ~1.6x faster without it (tests/vcan/README.md).
@@ -83,7 +83,7 @@ def out(tmp_path_factory):
             text = log.read_text()
             log = d / t / "candump-vcan0-4.log"
             log.write_text(re.sub(r" vcan(\d+) ", lambda m: f" vcan{int(m.group(1)) - 5 * i} ", text))
-        decs[t] = subprocess.Popen([sys.executable, "-m", "exemplar.can_decode", str(log)],
+        decs[t] = subprocess.Popen([sys.executable, "-m", "exemplar.canbus.decode", str(log)],
                                    stdout=open(d / t / "candump.txt", "w"), stderr=subprocess.PIPE, text=True)
     for t, p in decs.items():
         _, err = p.communicate(timeout=120)
@@ -107,7 +107,7 @@ def test_the_task_succeeds_over_can(out, target):
     res = result(out, target)
     failed = {k: c for k, c in res["checks"].items() if not c["ok"]}
     assert rc == 0 and res["success"], f"{target}: exit {rc}, failed {failed}\n" + (out / f"{target}.out").read_text()[-2000:]
-    assert set(res["checks"]) == CHECKS  # the same criteria as over LCM (exemplar.success)
+    assert set(res["checks"]) == CHECKS  # the same criteria as over LCM (exemplar.run.success)
     assert all(c["ok"] for c in res["checks"].values())
     assert res["checks"]["final angle"]["value"] <= 3.0 and res["checks"]["hand slip"]["value"] <= 0.01
     assert res["checks"]["firmware faults"]["value"] == 0
@@ -137,7 +137,7 @@ def test_the_candump_log_decodes_with_the_dbc(out, target):
 
 @pytest.mark.parametrize("target", TARGETS)
 def test_servo_frames_drive_torque_and_every_drive_answers(out, target):
-    from exemplar.plan_table import read_plan
+    from exemplar.formats.plan_table import read_plan
 
     plan = read_plan((out / target / "plan.bin").read_bytes())
     lines = frames(out, target)

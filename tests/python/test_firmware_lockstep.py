@@ -1,7 +1,7 @@
 """The real exemplar-fw in lockstep with a Python peer standing in for the simulator, in a
 private network namespace: upload and load the shipped plan, arm, start, feed joint and
 box states, and check every torque it sends against the controller of firmware/README.md
-re-computed here independently (float64, from the plan read by tools/exemplar/plan_table.py);
+re-computed here independently (float64, from the plan read by python/exemplar/formats/plan_table.py);
 then the faults as a process sees them: joint states stop (safe mode within 3 cycles,
 commands keep coming), box states stop (fault after 100 ms), a NaN, a torque beyond a
 limit, a joint outside its limits."""
@@ -13,15 +13,16 @@ import time
 import numpy as np
 import pytest
 
-from exemplar.fw_upload import (CH_BOX_STATE, CH_JOINT_COMMAND, CH_JOINT_STATE, CH_TELEMETRY, FAULT_BITS,
+from exemplar.formats.fw_codes import Mode, State
+from exemplar.run.fw_upload import (CH_BOX_STATE, CH_JOINT_COMMAND, CH_JOINT_STATE, CH_TELEMETRY, FAULT_BITS,
                                 FirmwareLink, FirmwareProcess, FirmwareTimeout)
-from exemplar.netns import LCM_URL
-from exemplar.plan_table import read_plan
+from exemplar.procs.netns import LCM_URL
+from exemplar.formats.plan_table import read_plan
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 from conftest import FW  # noqa: E402
 MS = 1_000_000  # ns
-LIMP, TORQUE, SAFE = 0, 1, 2
+LIMP, TORQUE, SAFE = Mode.LIMP, Mode.TORQUE, Mode.SAFE
 f32 = np.float32
 
 
@@ -224,27 +225,27 @@ def test_lockstep_torques_match_the_reference_controller(ns, plan, plan_file):
         k += 1
         # the script of the run
         if phase == "loaded" and k == 20:
-            assert link.command("arm").state == 2
+            assert link.command("arm").state == State.ARMED
             phase, k_arm = "armed", k
         elif phase == "armed" and k == k_arm + 3:
             with pytest.raises(Exception, match="approach"):
                 link.command("start")  # the approach to q(0) takes 0.2 s
         elif phase == "armed" and k == k_arm + round(approach * 1000) + 10:
-            assert link.command("start").state == 3
+            assert link.command("start").state == State.RUNNING
             phase, k_run = "running", k
         elif phase == "running" and k == k_run + 3000 + 40:
             break
     assert worst < 5e-4
     print(f'worst torque error {worst:.3g} N m over {k} steps; force scale range', min(v[0] for v in scales.values()), max(v[0] for v in scales.values()))
     link.pump(0.05)
-    assert link.status.state == 4  # DONE
+    assert link.status.state == State.DONE  # DONE
     assert abs(link.status.plan_time - 3.0) < 1e-6
     assert link.status.fault_bits == 0 and link.status.rx_errors == 0
     assert link.status.timing == 2  # lockstep
     seqs = [c.sequence for c in peer.commands]
     assert seqs == list(range(seqs[0], seqs[0] + len(seqs)))  # one command per step, none lost
     # telemetry: every 10th cycle, with the controller's terms
-    running_tel = [t for t in peer.telemetry if t.state in (3, 4)]
+    running_tel = [t for t in peer.telemetry if t.state in (State.RUNNING, State.DONE)]
     assert len(running_tel) >= 300 and all(t.cycle % 10 == 0 for t in peer.telemetry)
     for t in running_tel:
         scale, tau_servo = scales[t.cycle]
@@ -262,10 +263,10 @@ def test_lockstep_torques_match_the_reference_controller(ns, plan, plan_file):
     modes = [c.mode for c in after]
     assert modes[:2] == [TORQUE, TORQUE] and set(modes[2:]) == {SAFE}, modes[:10]
     s = link.wait_status(lambda s: True, 1.0)
-    assert s.state == 5 and s.fault_bits == FAULT_BITS["joint_stale"]
+    assert s.state == State.FAULT and s.fault_bits == FAULT_BITS["joint_stale"]
     assert s.fault_cycle - (k) == 3  # 3 cycles after the last joint state (cycle k)
     assert "stepping on the timer" in fw.output()
-    assert link.command("reset").state == 0
+    assert link.command("reset").state == State.IDLE
     assert fw.stop() == 0
 
 
@@ -303,7 +304,7 @@ def test_box_state_older_than_100_ms_faults(ns, plan, plan_file):
     else:
         pytest.fail("no box-state fault")
     assert age == 101 * MS
-    s = link.wait_status(lambda s: s.state == 5, 1.0, "FAULT")
+    s = link.wait_status(lambda s: s.state == State.FAULT, 1.0, "FAULT")
     assert s.fault_bits == FAULT_BITS["box_stale"] and s.stale_box_states == 1
     fw.stop()
 
@@ -334,7 +335,7 @@ def test_faults_put_the_loop_in_safe_mode(ns, plan, plan_file, defect, bit):
         assert cmd.mode == (TORQUE if k < 50 else SAFE), f"step {k}: mode {cmd.mode}"
         assert all(abs(t) <= e + 1e-6 for t, e in zip(cmd.torque[:J], plan.effort))
         assert all(math.isfinite(t) for t in cmd.torque)
-    s = link.wait_status(lambda s: s.state == 5, 1.0, "FAULT")
+    s = link.wait_status(lambda s: s.state == State.FAULT, 1.0, "FAULT")
     assert s.fault_bits == FAULT_BITS[bit]
     # latched: good states do not clear it, RESET does
     cmd = peer.step(60, q0, zero)
@@ -342,7 +343,7 @@ def test_faults_put_the_loop_in_safe_mode(ns, plan, plan_file, defect, bit):
     link.pump(0.02)
     assert link.status.fault_bits == FAULT_BITS[bit]
     s = link.command("reset")
-    assert s.state == 0 and s.fault_bits == 0
+    assert s.state == State.IDLE and s.fault_bits == 0
     assert peer.step(61, q0, zero).mode == LIMP
     fw.stop()
 
@@ -350,7 +351,7 @@ def test_faults_put_the_loop_in_safe_mode(ns, plan, plan_file, defect, bit):
 def test_commands_refused_with_reasons(ns, plan, plan_file):
     fw, link, lc = start(ns, plan_file, "--approach", 0)
     peer = Peer(lc, plan.joint_count)
-    from exemplar.fw_upload import CommandRefused
+    from exemplar.run.fw_upload import CommandRefused
 
     with pytest.raises(CommandRefused, match="no_joint_state"):
         link.command("arm")
@@ -368,5 +369,5 @@ def test_commands_refused_with_reasons(ns, plan, plan_file):
         link.command("start")
     with pytest.raises(CommandRefused, match="bad_gains"):
         link.command("set_gains", box_kp=math.nan)
-    assert link.command("abort").state == 5
+    assert link.command("abort").state == State.FAULT
     fw.stop()

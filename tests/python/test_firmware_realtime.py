@@ -8,13 +8,14 @@ import time
 
 import pytest
 
-from exemplar.fw_upload import CH_JOINT_COMMAND, CH_JOINT_STATE, CH_TELEMETRY, FAULT_BITS, FirmwareLink, FirmwareProcess
-from exemplar.netns import LCM_URL
-from exemplar.plan_table import read_plan
+from exemplar.formats.fw_codes import Mode, State
+from exemplar.run.fw_upload import CH_JOINT_COMMAND, CH_JOINT_STATE, CH_TELEMETRY, FAULT_BITS, FirmwareLink, FirmwareProcess
+from exemplar.procs.netns import LCM_URL
+from exemplar.formats.plan_table import read_plan
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 from conftest import FW  # noqa: E402
-TORQUE, SAFE = 1, 2
+TORQUE, SAFE = Mode.TORQUE, Mode.SAFE
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +53,7 @@ def test_status_10hz_telemetry_100hz_and_timing(ns):
     assert s.timing in (0, 1)  # own timer; 1 when SCHED_FIFO was granted
     assert abs(s.period_mean_us - 1000.0) < 50.0
     assert s.step_max_us < 1000.0
-    assert s.state == 0 and s.fault_bits == 0
+    assert s.state == State.IDLE and s.fault_bits == 0
     out = fw.output()
     assert ("SCHED_FIFO" in out) == (s.timing == 1)
     assert fw.stop() == 0
@@ -90,11 +91,11 @@ def test_stale_joint_state_faults_within_3_cycles(ns, plan_file):
     k = feed(0.2, 0)
     link.command("arm")
     k = feed(0.6, k)
-    assert link.status.state == 2 and link.status.fault_bits == 0, "the feeder was too slow for a 20 ms cycle"
+    assert link.status.state == State.ARMED and link.status.fault_bits == 0, "the feeder was too slow for a 20 ms cycle"
     last = k - 1
     n = len(cmds)
     pump(lc, 0.3)  # no more joint states
-    s = link.wait_status(lambda s: s.state == 5, 1.0, "FAULT after the joint states stopped")
+    s = link.wait_status(lambda s: s.state == State.FAULT, 1.0, "FAULT after the joint states stopped")
     assert s.fault_bits == FAULT_BITS["joint_stale"]
     with_last = [c for c in cmds[n - 5:] if c.step == last]
     modes = [c.mode for c in with_last]

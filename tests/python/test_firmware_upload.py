@@ -7,10 +7,11 @@ import pathlib
 
 import pytest
 
-from exemplar.fw_upload import (ACK_COMPLETE, ACK_OK, ACK_REFUSED, CommandRefused, FirmwareLink, FirmwareProcess,
+from exemplar.formats.fw_codes import State, Upload
+from exemplar.run.fw_upload import (ACK_COMPLETE, ACK_OK, ACK_REFUSED, CommandRefused, FirmwareLink, FirmwareProcess,
                                 PlanRefused, default_upload_id)
-from exemplar.netns import LCM_URL
-from exemplar.plan_table import Reason, read_plan
+from exemplar.procs.netns import LCM_URL
+from exemplar.formats.plan_table import Reason, read_plan
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 from conftest import FW  # noqa: E402
@@ -36,12 +37,12 @@ def start(ns, *args):
 
 def test_upload_load_and_status(ns, plan_bytes):
     fw, link = start(ns)
-    assert link.status.state == 0 and link.status.upload_status == -1
+    assert link.status.state == State.IDLE and link.status.upload_status == Upload.NONE
     ack = link.upload(plan_bytes)
     assert ack.status == ACK_COMPLETE and ack.next_offset == len(plan_bytes)
     assert link.sent_offsets == list(range(0, len(plan_bytes), 1024))  # each chunk once, in order
     s = link.command("load")
-    assert s.state == 1
+    assert s.state == State.LOADED
     assert s.plan_crc & 0xFFFFFFFF == read_plan(plan_bytes).crc
     assert s.rx_errors == 0
     # the upload was consumed by LOAD: a second LOAD has nothing to take
@@ -62,14 +63,14 @@ def test_flipped_byte_is_refused_and_never_loaded(ns, plan_bytes):
     assert link.status.last_refusal == Reason.CRC_MISMATCH and link.status.upload_status == ACK_REFUSED
     with pytest.raises(CommandRefused) as e:
         link.command("load")
-    assert e.value.reason == Reason.CRC_MISMATCH and e.value.status.state == 0  # still IDLE
+    assert e.value.reason == Reason.CRC_MISMATCH and e.value.status.state == State.IDLE  # still IDLE
     # a bad magic is refused for what it is, before the CRC
     bad = bytearray(plan_bytes)
     bad[0] ^= 0x01
     assert link.upload(bytes(bad), check=False).reason == Reason.BAD_MAGIC
     # and the good plan still goes in afterwards
     assert link.upload(plan_bytes).status == ACK_COMPLETE
-    assert link.command("load").state == 1
+    assert link.command("load").state == State.LOADED
     fw.stop()
 
 
@@ -86,7 +87,7 @@ def test_interrupted_upload_resumes_where_it_stopped(ns, plan_bytes):
     assert other.resumed_from == half
     assert other.sent_offsets[0] == half and len(other.sent_offsets) == -(-(len(plan_bytes) - half) // 1024)
     s = other.command("load")
-    assert s.state == 1
+    assert s.state == State.LOADED
     fw.stop()
 
 
@@ -99,7 +100,7 @@ def test_lost_chunk_is_resent(ns, plan_bytes):
     i = offs.index(6 * 1024)
     assert offs[i + 1] == 5 * 1024 and offs[i + 2] == 6 * 1024
     assert sorted(set(offs)) == list(range(0, len(plan_bytes), 1024))
-    assert link.command("load").state == 1
+    assert link.command("load").state == State.LOADED
     fw.stop()
 
 

@@ -2,7 +2,7 @@
 one VM (or one network namespace where the kernel has vcan) for this whole module and
 runs tests/vcan/fw_scenarios.py in it: the real firmware, the C stand-in for the 17
 drives and the vision node (build/bin/exemplar-can-drive-emu), and one Python host
-(FW_COMMAND, FW_STATUS, the plan upload of tools/exemplar/can_upload.py). The tests
+(FW_COMMAND, FW_STATUS, the plan upload of python/exemplar/canbus/upload.py). The tests
 judge what it left: every FW_STATUS frame decoded, the drives' per-step log of what
 they sent and what SERVO frames came back, candump logs, the firmware's stderr.
 The torques of the lockstep run are then checked against the same firmware over LCM
@@ -24,8 +24,9 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 RUN = ROOT / "tests" / "vcan" / "run.sh"
 EMU = ROOT / "build" / "bin" / "exemplar-can-drive-emu"
 from conftest import FW  # noqa: E402
+from exemplar.formats.fw_codes import Fault, Mode, Refuse, State, Upload
 
-LIMP, TORQUE = 0, 1
+LIMP, TORQUE = Mode.LIMP, Mode.TORQUE
 J = 17
 RT_RATE = 200  # tests/vcan/fw_scenarios.py: the timer scenario's rate under TCG
 GAINS = {"box_kp": 1.0, "box_kd": 0.1, "joint_gain_scale": 0.1}  # ... and the run's SET_GAINS
@@ -103,16 +104,16 @@ def test_cut_upload_is_never_loaded_or_armed_and_resumes(out, plan_file):
     r = scenario(out, "run")
     size = plan_file.stat().st_size
     assert r["cut"]["ack"] is None and r["cut"]["frames"] == 300
-    assert r["load_after_cut"]["state"] == 0 and r["load_after_cut"]["last_refusal"] == 104  # upload_incomplete
-    assert r["arm_after_cut"]["state"] == 0 and r["arm_after_cut"]["last_refusal"] == 102  # wrong_state
+    assert r["load_after_cut"]["state"] == State.IDLE and r["load_after_cut"]["last_refusal"] == Refuse.UPLOAD_INCOMPLETE  # upload_incomplete
+    assert r["arm_after_cut"]["state"] == State.IDLE and r["arm_after_cut"]["last_refusal"] == Refuse.WRONG_STATE  # wrong_state
     # the resumed upload starts where the probe says the cut one stopped (frame 300)
-    assert r["resumed"]["ack"]["status"] == 2 and r["resumed"]["ack"]["next_offset"] == size
+    assert r["resumed"]["ack"]["status"] == Upload.COMPLETE and r["resumed"]["ack"]["next_offset"] == size
     assert r["resumed"]["frames"] == math.ceil(size / 60) - 300
-    assert r["load"]["state"] == 1 and r["load"]["last_refusal"] == 0
-    assert r["arm"]["state"] == 2 and r["start"]["state"] == 3
+    assert r["load"]["state"] == State.LOADED and r["load"]["last_refusal"] == 0
+    assert r["arm"]["state"] == State.ARMED and r["start"]["state"] == State.RUNNING
     # IDLE (no plan, limp) in every status until the LOAD of the completed upload
     i_load = index_of(r["statuses"], r["load"])
-    assert i_load > 0 and all(s["state"] == 0 for s in r["statuses"][:i_load])
+    assert i_load > 0 and all(s["state"] == State.IDLE for s in r["statuses"][:i_load])
     rows, _ = emu_log(out, "run")
     c_arm = r["arm"]["cycles"]
     assert all(row["mode"] == [LIMP] * 5 and not row["torque"].any() for row in rows[:c_arm])
@@ -129,7 +130,7 @@ def test_lockstep_steps_are_the_drives_steps(out):
     assert [row["k"] for row in rows] == list(range(len(rows)))
     final = r["statuses"][-1]
     assert final["cycles"] in (len(rows), len(rows) + 1)
-    assert final["state"] == 3 and final["fault_bits"] == 0 and final["stale_joint_states"] == 0
+    assert final["state"] == State.RUNNING and final["fault_bits"] == 0 and final["stale_joint_states"] == 0
     assert fw_counters(out, "run")["partial"] == 0
     assert final["can_error_frames"] == 0 and final["can_tx_dropped"] == 0
 
@@ -149,8 +150,8 @@ def test_bad_frames_are_counted_and_ignored(out):
 def replay_over_lcm(ns, plan_file, r, rows, approach):
     """The same inputs, decoded as the CAN firmware decodes them, into exemplar-fw --transport lcm
     in lockstep, with ARM and START before the same cycles; returns the torques (N m) per step."""
-    from exemplar.fw_upload import CH_BOX_STATE, CH_JOINT_COMMAND, CH_JOINT_STATE, FirmwareLink, FirmwareProcess
-    from exemplar.netns import LCM_URL
+    from exemplar.run.fw_upload import CH_BOX_STATE, CH_JOINT_COMMAND, CH_JOINT_STATE, FirmwareLink, FirmwareProcess
+    from exemplar.procs.netns import LCM_URL
     from exemplar_lcm.exemplar import box_state_t, joint_command_t, joint_state_t
     import select
     import time
@@ -231,15 +232,15 @@ def test_silent_drive_faults_on_the_third_cycle_naming_it(out):
     rows, _ = emu_log(out, "silent")
     s = next(row["k"] for row in rows if row["silent"] == 9)  # the first step without node 9's feedback
     f = r["fault"]
-    assert f["state"] == 5 and f["fault_bits"] == 1 and f["fault_node"] == 9  # joint_stale, r_wrist_pitch
+    assert f["state"] == State.FAULT and f["fault_bits"] == Fault.JOINT_STALE and f["fault_node"] == 9  # joint_stale, r_wrist_pitch
     assert f["stale_joint_states"] == 3
     # cycle s+1 is step s: stale on s, s+1, s+2 -> fault on the 3rd (one cycle earlier if the
     # loaded VM stalled a drive past the step timeout just before)
     assert s + 2 <= f["cycles"] <= s + 3
-    assert all(st["fault_node"] == 9 for st in r["statuses"] if st["state"] == 5)
+    assert all(st["fault_node"] == 9 for st in r["statuses"] if st["state"] == State.FAULT)
     # the candump of vcan2: node 9's FEEDBACK (0x129) stops; SERVO_R_FOREARM goes on in
     # safe mode (TORQUE) for every step after; FW_HEARTBEAT says FAULT
-    dec = subprocess.run([sys.executable, "-m", "exemplar.can_decode", "--json", str(out / "silent.candump.log")],
+    dec = subprocess.run([sys.executable, "-m", "exemplar.canbus.decode", "--json", str(out / "silent.candump.log")],
                          capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT / "tools")})
     assert dec.returncode == 0, dec.stderr
     frames = [json.loads(ln) for ln in dec.stdout.splitlines() if ln.strip()]
@@ -250,20 +251,20 @@ def test_silent_drive_faults_on_the_third_cycle_naming_it(out):
     steps_after = sum(1 for row in rows if row["silent"] == 9)
     assert len(after) >= steps_after >= 5 and all(fr["signals"]["mode"] in (1, "TORQUE") for fr in after)
     hb = [fr for fr in frames if fr.get("name") == "FW_HEARTBEAT" and fr.get("iface") == "vcan2"]
-    assert hb and hb[-1]["signals"]["state"] in (5, "FAULT")
+    assert hb and hb[-1]["signals"]["state"] in (State.FAULT, "FAULT")
 
 
 def test_drive_error_faults_naming_it_and_reset_clears_it(out):
     r = scenario(out, "error")
     f = r["fault"]
-    assert f["state"] == 5 and f["fault_bits"] == 0x40 and f["fault_node"] == 12  # l_shoulder_roll
+    assert f["state"] == State.FAULT and f["fault_bits"] == Fault.ABORTED and f["fault_node"] == 12  # l_shoulder_roll
     assert f["last_command_sequence"] == r["arm"]["last_command_sequence"]  # not the host's command
     assert "drive l_shoulder_roll (node 12) reports error_bits 0x2 in its HEARTBEAT" in fw_counters(out, "error")["text"]
-    assert r["reset"]["state"] == 0 and r["reset"]["fault_bits"] == 0 and r["reset"]["fault_node"] == 0
+    assert r["reset"]["state"] == State.IDLE and r["reset"]["fault_bits"] == 0 and r["reset"]["fault_node"] == 0
     _, notes = emu_log(out, "error")
     assert "# REQUEST CLEAR_ERRORS node 12" in notes  # RESET asked the drive to clear it
     after = r["statuses"][index_of(r["statuses"], r["reset"]):]
-    assert len(after) >= 4 and all(s["state"] == 0 and s["fault_node"] == 0 for s in after)  # no fault again
+    assert len(after) >= 4 and all(s["state"] == State.IDLE and s["fault_node"] == 0 for s in after)  # no fault again
 
 
 def test_flood_at_another_id_keeps_the_lockstep_going(out):
@@ -281,14 +282,14 @@ def test_flood_at_another_id_keeps_the_lockstep_going(out):
     # and go on, every one with its joint state
     assert before > 0 and during >= 0.25 * before
     final = r["statuses"][-1]
-    assert final["state"] == 2 and final["fault_bits"] == 0 and final["stale_joint_states"] == 0
+    assert final["state"] == State.ARMED and final["fault_bits"] == 0 and final["stale_joint_states"] == 0
     assert final["rx_errors"] == 0  # the kernel's filters kept node 40 away
     assert fw_counters(out, "flood")["partial"] == 0
 
 
 def test_timer_loop_keeps_its_rate_under_a_flood(out):
     r = scenario(out, "realtime")
-    assert r["arm"]["state"] == 2  # a joint state assembled from 17 FEEDBACK frames, at most 2 cycles old
+    assert r["arm"]["state"] == State.ARMED  # a joint state assembled from 17 FEEDBACK frames, at most 2 cycles old
     n, t0, t1 = flood_window(r)
     ts = [int(ln.split()[0]) for ln in (out / "realtime.emu.log").read_text().splitlines()]
     before, during = rate(ts, t0 - 1_500_000, t0), rate(ts, t0, t1)

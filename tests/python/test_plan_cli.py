@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from exemplar.plan_table import read_plan, robot_identity
+from exemplar.formats.plan_table import read_plan, robot_identity
 
 G = 9.81
 

@@ -14,7 +14,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from exemplar.plan_table import (KINDS, Plan, PlanFormatError, Reason, crc32, plan_size, read_plan,
+from exemplar.formats.plan_table import (KINDS, Plan, PlanFormatError, Reason, crc32, plan_size, read_plan,
                                  standard_layout, write_plan)
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]

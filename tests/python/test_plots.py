@@ -1,4 +1,4 @@
-"""Tests of the plotting tools exemplar.plot_regions and exemplar.plot_sweep.
+"""Tests of the plotting tools exemplar.plots.regions and exemplar.plots.sweep.
 
 Both are run as subprocesses (the way exemplar-plan --plot runs them) on
 synthetic REGIONS / SWEEP documents in the CLI's schema. The example grasps'
@@ -25,7 +25,7 @@ sys.path.insert(0, str(ROOT / "tools"))
 
 with warnings.catch_warnings():  # matplotlib 3.8 on pyparsing >= 3.2 warns about camelCase names at import
     warnings.simplefilter("ignore", DeprecationWarning)
-    from exemplar import plot_regions, plot_sweep  # noqa: E402
+    from exemplar.plots import regions as plot_regions, sweep as plot_sweep  # noqa: E402
 
 MIN_BYTES = 20_000  # a blank or near-blank figure of this size compresses to far less
 
@@ -191,25 +191,25 @@ def test_synthetic_document_is_consistent():
 
 
 def test_regions_plot(tmp_path):
-    plot_ok(tmp_path, "exemplar.plot_regions", regions_doc(SHIPPED, TARGET), plot_regions.PIXELS)
+    plot_ok(tmp_path, "exemplar.plots.regions", regions_doc(SHIPPED, TARGET), plot_regions.PIXELS)
 
 
 def test_regions_plot_frictionless_with_infinities(tmp_path):
     doc = regions_doc(SHIPPED, TARGET, mu_hand=0.0, ground_beta="+inf")
     doc["fmax"] = {k: v for k, v in doc["fmax"].items()}
-    plot_ok(tmp_path, "exemplar.plot_regions", doc, plot_regions.PIXELS)
+    plot_ok(tmp_path, "exemplar.plots.regions", doc, plot_regions.PIXELS)
 
 
 def test_regions_plot_empty_region(tmp_path):
     doc = regions_doc(SHIPPED, TARGET, regions={"push": [(1, 0.4, 0.999999)], "press": []}, ground_beta="-inf")
     assert doc["contacts"][1]["chosen"] is None and not doc["feasible"]
-    plot_ok(tmp_path, "exemplar.plot_regions", doc, plot_regions.PIXELS)
+    plot_ok(tmp_path, "exemplar.plots.regions", doc, plot_regions.PIXELS)
 
 
 def test_regions_plot_all_regions_empty_and_no_grasps(tmp_path):
     doc = regions_doc(SHIPPED, TARGET, regions={}, ground_beta=0.2)
     del doc["grasps"]  # the middle panel says so instead of crashing
-    plot_ok(tmp_path, "exemplar.plot_regions", doc, plot_regions.PIXELS)
+    plot_ok(tmp_path, "exemplar.plots.regions", doc, plot_regions.PIXELS)
 
 
 def test_regions_plot_without_ground(tmp_path):
@@ -221,31 +221,31 @@ def test_regions_plot_without_ground(tmp_path):
                                "c4": [(4, 0.8, 0.999999)]})
     assert list(doc["fmax"]) == ["grasp"] and doc["ground_beta"] is None
     assert abs(doc["fmax"]["grasp"] - math.sqrt(2)) < 1e-3  # the paper's Fig 6/7 value
-    plot_ok(tmp_path, "exemplar.plot_regions", doc, plot_regions.PIXELS)
+    plot_ok(tmp_path, "exemplar.plots.regions", doc, plot_regions.PIXELS)
 
 
 def test_regions_malformed_json(tmp_path):
-    line = plot_fails(tmp_path, "exemplar.plot_regions", '{"feasible": true, "contacts": [')
+    line = plot_fails(tmp_path, "exemplar.plots.regions", '{"feasible": true, "contacts": [')
     assert "plot_regions" in line and "JSON" in line
 
 
 def test_regions_missing_field(tmp_path):
     doc = regions_doc(SHIPPED, TARGET)
     del doc["target"]
-    assert "target" in plot_fails(tmp_path, "exemplar.plot_regions", json.dumps(doc))
+    assert "target" in plot_fails(tmp_path, "exemplar.plots.regions", json.dumps(doc))
 
 
 def test_regions_bad_values(tmp_path):
     doc = regions_doc(SHIPPED, TARGET)
     doc["contacts"][0]["intervals"][0]["edge"] = 7
-    assert "contacts[0].intervals[0].edge" in plot_fails(tmp_path, "exemplar.plot_regions", json.dumps(doc))
+    assert "contacts[0].intervals[0].edge" in plot_fails(tmp_path, "exemplar.plots.regions", json.dumps(doc))
     doc = regions_doc(SHIPPED, TARGET)
     doc["quality"]["beta"] = "lots"
-    assert "quality.beta" in plot_fails(tmp_path, "exemplar.plot_regions", json.dumps(doc))
+    assert "quality.beta" in plot_fails(tmp_path, "exemplar.plots.regions", json.dumps(doc))
 
 
 def test_regions_missing_input_file(tmp_path):
-    r = run_module("exemplar.plot_regions", tmp_path / "nope.json", tmp_path / "out.png")
+    r = run_module("exemplar.plots.regions", tmp_path / "nope.json", tmp_path / "out.png")
     assert r.returncode != 0 and len(r.stderr.strip().split("\n")) == 1
 
 
@@ -268,17 +268,17 @@ def test_window_keeps_wrapping_region_together():
 ])
 def test_sweep_plot(tmp_path, vary, xs):
     feasible = [0.3 < k / len(xs) < 0.8 for k in range(len(xs))]
-    plot_ok(tmp_path, "exemplar.plot_sweep", sweep_doc(vary, xs, feasible), plot_sweep.pixels(vary))
+    plot_ok(tmp_path, "exemplar.plots.sweep", sweep_doc(vary, xs, feasible), plot_sweep.pixels(vary))
 
 
 def test_sweep_plot_fraction_and_beta_given_directly(tmp_path):
     doc = sweep_doc("beta", [1.0, 0.8, 0.5, 0.25], [False, True, True, True], x_label="quality beta")
-    plot_ok(tmp_path, "exemplar.plot_sweep", doc, plot_sweep.pixels("beta"), "--fraction")
+    plot_ok(tmp_path, "exemplar.plots.sweep", doc, plot_sweep.pixels("beta"), "--fraction")
 
 
 def test_sweep_plot_nothing_feasible_one_contact(tmp_path):
     doc = sweep_doc("aspect", [20.0, 40.0, 60.0], [False] * 3, names=("push",))
-    plot_ok(tmp_path, "exemplar.plot_sweep", doc, plot_sweep.pixels("aspect"))
+    plot_ok(tmp_path, "exemplar.plots.sweep", doc, plot_sweep.pixels("aspect"))
 
 
 def test_sweep_plot_without_ground(tmp_path):
@@ -286,17 +286,17 @@ def test_sweep_plot_without_ground(tmp_path):
     doc["quality"]["ground"] = False
     for p in doc["points"]:
         p["ground_beta"] = None
-    plot_ok(tmp_path, "exemplar.plot_sweep", doc, plot_sweep.pixels("mu"))
+    plot_ok(tmp_path, "exemplar.plots.sweep", doc, plot_sweep.pixels("mu"))
 
 
 def test_sweep_malformed(tmp_path):
-    assert "JSON" in plot_fails(tmp_path, "exemplar.plot_sweep", "[1, 2")
+    assert "JSON" in plot_fails(tmp_path, "exemplar.plots.sweep", "[1, 2")
     doc = sweep_doc("mu", [0.0, 0.5], [True, True])
     doc["vary"] = "colour"
-    assert "vary" in plot_fails(tmp_path, "exemplar.plot_sweep", json.dumps(doc))
+    assert "vary" in plot_fails(tmp_path, "exemplar.plots.sweep", json.dumps(doc))
     doc = sweep_doc("mu", [0.0, 0.5], [True, True])
     doc["points"][1]["lengths"] = [0.1]
-    assert "points[1].lengths" in plot_fails(tmp_path, "exemplar.plot_sweep", json.dumps(doc))
+    assert "points[1].lengths" in plot_fails(tmp_path, "exemplar.plots.sweep", json.dumps(doc))
 
 
 # ----------------------------------------------------------------------------- with the real planner
@@ -314,4 +314,4 @@ def test_plot_of_real_planner_output(tmp_path):
     r = subprocess.run([str(CLI), "regions", str(src), "-o", str(regions)], capture_output=True, text=True,
                        timeout=120)
     assert r.returncode == 0, r.stderr
-    plot_ok(tmp_path, "exemplar.plot_regions", json.loads(regions.read_text()), plot_regions.PIXELS)
+    plot_ok(tmp_path, "exemplar.plots.regions", json.loads(regions.read_text()), plot_regions.PIXELS)

@@ -1,4 +1,4 @@
-"""The report plots (exemplar.plot_forces, exemplar.plot_joints) on synthetic input.
+"""The report plots (exemplar.plots.forces, exemplar.plots.joints) on synthetic input.
 
 FORCES.json is built here the way the planner builds it (Sec 3.4): the target's
 orientation from the demonstration by Eq 13, then at each sample the hand
@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from exemplar import plot_forces, plot_joints
+from exemplar.plots import forces as plot_forces, joints as plot_joints
 
 G = 9.81
 
@@ -219,7 +219,7 @@ def test_synthetic_forces_are_consistent(forces_doc):
 def test_plot_forces_writes_a_png_of_the_documented_size(tmp_path, forces_doc):
     src = write_json(tmp_path / "forces.json", forces_doc)
     out = tmp_path / "forces.png"
-    r = run_module("exemplar.plot_forces", src, out)
+    r = run_module("exemplar.plots.forces", src, out)
     assert r.returncode == 0, r.stderr
     assert r.stderr == ""
     assert png_size(out) == plot_forces.PIXELS
@@ -237,7 +237,7 @@ def test_plot_forces_other_shapes(tmp_path):
     docs["example-only"] = only
     for name, doc in docs.items():
         out = tmp_path / f"{name}.png"
-        r = run_module("exemplar.plot_forces", write_json(tmp_path / f"{name}.json", doc), out)
+        r = run_module("exemplar.plots.forces", write_json(tmp_path / f"{name}.json", doc), out)
         assert r.returncode == 0, f"{name}: {r.stderr}"
         assert png_size(out) == plot_forces.PIXELS
 
@@ -293,7 +293,7 @@ def test_plot_forces_rejects_malformed_input(tmp_path, forces_doc, case):
     else:
         mutate(doc)
     out = tmp_path / "out.png"
-    r = run_module("exemplar.plot_forces", write_json(tmp_path / "bad.json", doc), out)
+    r = run_module("exemplar.plots.forces", write_json(tmp_path / "bad.json", doc), out)
     assert r.returncode != 0
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1, r.stderr
@@ -301,7 +301,7 @@ def test_plot_forces_rejects_malformed_input(tmp_path, forces_doc, case):
     assert not out.exists()
 
 
-@pytest.mark.parametrize("module", ["exemplar.plot_forces", "exemplar.plot_joints"])
+@pytest.mark.parametrize("module", ["exemplar.plots.forces", "exemplar.plots.joints"])
 @pytest.mark.parametrize("content", ["{not json", None], ids=["not-json", "missing-file"])
 def test_unreadable_input(tmp_path, module, content):
     src = tmp_path / "in.json"
@@ -323,7 +323,7 @@ def joints_doc():
 
 def test_plot_joints_writes_both_pngs(tmp_path, joints_doc):
     out = tmp_path / "joints.png"
-    r = run_module("exemplar.plot_joints", write_json(tmp_path / "joints.json", joints_doc), out)
+    r = run_module("exemplar.plots.joints", write_json(tmp_path / "joints.json", joints_doc), out)
     assert r.returncode == 0, r.stderr
     assert r.stderr == ""
     size = plot_joints.pixels(17, JOINT_NAMES)
@@ -337,7 +337,7 @@ def test_plot_joints_without_torques_or_velocities(tmp_path, joints_doc):
     doc["velocity"] = [None] * len(doc["names"])
     doc["lower"][0] = "-inf"
     out = tmp_path / "q.png"
-    r = run_module("exemplar.plot_joints", write_json(tmp_path / "q.json", doc), out)
+    r = run_module("exemplar.plots.joints", write_json(tmp_path / "q.json", doc), out)
     assert r.returncode == 0, r.stderr
     assert png_size(out) == plot_joints.pixels(17, JOINT_NAMES)
     assert not (tmp_path / "q-torque.png").exists()
@@ -352,7 +352,7 @@ def test_plot_joints_generic_names(tmp_path):
            "lower": [-1.2] * n, "upper": [1.2] * n, "tau_id": (5 * q).tolist(), "tau_contact": (2 * q).tolist(),
            "effort": [6.0] * n}
     out = tmp_path / "g.png"
-    r = run_module("exemplar.plot_joints", write_json(tmp_path / "g.json", doc), out)
+    r = run_module("exemplar.plots.joints", write_json(tmp_path / "g.json", doc), out)
     assert r.returncode == 0, r.stderr
     assert len(plot_joints.grid(doc["names"])) == 2
     assert png_size(out) == plot_joints.pixels(n, doc["names"])
@@ -385,7 +385,7 @@ def test_plot_joints_rejects_malformed_input(tmp_path, joints_doc, case):
     doc = json.loads(json.dumps(joints_doc))
     mutate(doc)
     out = tmp_path / "out.png"
-    r = run_module("exemplar.plot_joints", write_json(tmp_path / "bad.json", doc), out)
+    r = run_module("exemplar.plots.joints", write_json(tmp_path / "bad.json", doc), out)
     assert r.returncode != 0
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1, r.stderr

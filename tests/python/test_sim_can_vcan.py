@@ -30,7 +30,7 @@ RUNS = ROOT / "tests" / "sim" / "can_vcan_runs.sh"
 SIM = ROOT / "build" / "bin" / "exemplar-sim"
 STANDIN = ROOT / "build" / "bin" / "exemplar-sim-can-standin"
 sys.path.insert(0, str(ROOT / "tools"))
-from exemplar.can_decode import decode_file  # noqa: E402
+from exemplar.canbus.decode import decode_file  # noqa: E402
 
 J = 17
 ENC = 2 * math.pi / 65536  # the encoder model's position resolution
@@ -275,7 +275,7 @@ def test_realtime_watchdog_on_a_muted_bus(rt):
 
 
 def test_candump_log_decodes_with_can_decode(lock):
-    r = subprocess.run([sys.executable, "-m", "exemplar.can_decode", str(lock.log)], capture_output=True, text=True,
+    r = subprocess.run([sys.executable, "-m", "exemplar.canbus.decode", str(lock.log)], capture_output=True, text=True,
                        cwd=ROOT / "tools")
     assert r.returncode == 0, r.stderr
     m = re.search(r"(\d+) frames: (\d+) decoded, 6 unknown id, 6 bad length, 0 on a wrong bus, 0 error frames", r.stderr)

@@ -1,4 +1,4 @@
-"""Test of exemplar.filmstrip (issue 5): on a real simulator log (a tilted box
+"""Test of exemplar.plots.filmstrip (issue 5): on a real simulator log (a tilted box
 falling onto its next face, the robot held by the lockstep peer of
 test_sim_lockstep.py) it writes a PNG filmstrip and an animated GIF; its URDF
 forward kinematics puts the hands where the simulator says they are; bad input
@@ -15,7 +15,7 @@ ROOT = HERE.parents[1]
 sys.path.insert(0, str(ROOT / "tools"))
 sys.path.insert(0, str(HERE))
 
-from exemplar import filmstrip  # noqa: E402
+from exemplar.plots import filmstrip  # noqa: E402
 import test_sim_lockstep as lockstep  # noqa: E402  (the peer and the namespace runner)
 
 PY = sys.executable
@@ -50,7 +50,7 @@ def test_forward_kinematics_matches_the_simulators_hands(falling_box_log):
 
 def test_filmstrip_png_and_gif(falling_box_log, tmp_path):
     png, gif = tmp_path / "strip.png", tmp_path / "strip.gif"
-    p = subprocess.run([PY, "-m", "exemplar.filmstrip", str(falling_box_log), str(png), "--gif", str(gif), "--every", "0.3"],
+    p = subprocess.run([PY, "-m", "exemplar.plots.filmstrip", str(falling_box_log), str(png), "--gif", str(gif), "--every", "0.3"],
                        capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert p.returncode == 0, p.stderr
     data = png.read_bytes()
@@ -68,9 +68,9 @@ def test_filmstrip_png_and_gif(falling_box_log, tmp_path):
 ])
 def test_bad_input_is_one_line_and_exit_1(tmp_path, make, message):
     log = make(tmp_path)
-    p = subprocess.run([PY, "-m", "exemplar.filmstrip", str(log), str(tmp_path / "out.png")],
+    p = subprocess.run([PY, "-m", "exemplar.plots.filmstrip", str(log), str(tmp_path / "out.png")],
                        capture_output=True, text=True, timeout=60, cwd=ROOT)
     assert p.returncode == 1
     lines = p.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("exemplar.filmstrip: error:") and message in lines[0], p.stderr
+    assert len(lines) == 1 and lines[0].startswith("exemplar.plots.filmstrip: error:") and message in lines[0], p.stderr
     assert not (tmp_path / "out.png").exists()

@@ -10,7 +10,7 @@ the firmware's part in lockstep.
   stepping limp in real time at 1 kHz, and resumes lockstep when answers return;
 - real time: without --lockstep it steps at 1 kHz of wall clock.
 
-Each scenario runs in its own private network namespace (exemplar.netns:
+Each scenario runs in its own private network namespace (exemplar.procs.netns:
 loopback with a multicast route, LCM URL udpm://239.255.76.67:7667?ttl=0): the
 simulator is started inside it and the peer's LCM sockets are made inside it.
 The scenario functions return plain dicts; the tests assert on them.
@@ -28,7 +28,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 SIM = ROOT / "build" / "bin" / "exemplar-sim"
 PLANNER = ROOT / "build" / "bin" / "exemplar-plan"
 sys.path.insert(0, str(ROOT / "tools"))
-from exemplar.netns import LCM_URL as URL, NetNamespace  # noqa: E402
+from exemplar.procs.netns import LCM_URL as URL, NetNamespace  # noqa: E402
 
 # ----------------------------------------------------------------------------- the peer
 

@@ -1,11 +1,11 @@
-"""The closed loop's success criteria (tools/exemplar/success.py) on synthetic
+"""The closed loop's success criteria (python/exemplar/run/success.py) on synthetic
 truth: a clean tumble passes, and each way to fail is caught by its own check."""
 import math
 
 import numpy as np
 import pytest
 
-from exemplar.success import Limits, evaluate, longest_run, quat_to_matrix
+from exemplar.run.success import Limits, evaluate, longest_run, quat_to_matrix
 
 
 def clean_truth(T=3.0, settle=1.5, rate=1000):

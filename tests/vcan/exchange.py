@@ -9,7 +9,7 @@ the test then checks what it wrote to OUT:
                        cantools): "fw" encodes SERVO_TORSO torque commands and
                        sends them on vcan0, "drive" receives, decodes, records
                        them and answers WAIST_YAW_FEEDBACK echoing seq and torque
-  upload.json          then the plan upload (tools/exemplar/can_upload.py): "fw"
+  upload.json          then the plan upload (python/exemplar/canbus/upload.py): "fw"
                        plays the uploader (HOST), "drive" the firmware's receiver:
                        a clean upload, one cut after 10 frames (probed: not
                        complete) and resumed, and a corrupt one (refused)
@@ -80,7 +80,7 @@ def role_drive(out):
 def receive_uploads(b, db, out):
     """Stand-in firmware: answer uploads until the third one ended (the corrupt one, REFUSED)."""
     import can
-    from exemplar.can_upload import COMPLETE, REFUSED, UploadReceiver
+    from exemplar.canbus.upload import COMPLETE, REFUSED, UploadReceiver
     begin, data, ack = (db.get_message_by_name(n) for n in ("UPLOAD_BEGIN", "UPLOAD_DATA", "UPLOAD_ACK"))
     b.set_filters([{"can_id": i, "can_mask": 0x7FF, "extended": False} for i in (begin.frame_id, data.frame_id)])
     rx, ends, plans = UploadReceiver(), 0, []
@@ -136,7 +136,7 @@ def send_uploads(b, db, out):
     import hashlib
     import struct
     import zlib
-    from exemplar.can_upload import CanUploader, UploadRefused
+    from exemplar.canbus.upload import CanUploader, UploadRefused
     b.set_filters([{"can_id": db.get_message_by_name("UPLOAD_ACK").frame_id, "can_mask": 0x7FF, "extended": False}])
     body = random.Random(3).randbytes(1996)
     plan = body + struct.pack("<I", zlib.crc32(body) & 0xFFFFFFFF)

@@ -2,7 +2,7 @@
 """The firmware's CAN scenarios of tests/python/test_fw_can_vcan.py, run inside
 tests/vcan/run.sh (five vcan buses): the real exemplar-fw --transport can, the C
 drive stand-in build/bin/exemplar-can-drive-emu, and this one Python process as
-the host (FW_COMMAND, FW_STATUS, the plan upload of tools/exemplar/can_upload.py).
+the host (FW_COMMAND, FW_STATUS, the plan upload of python/exemplar/canbus/upload.py).
 
     tests/vcan/run.sh --buses 5 --rw OUT -- python tests/vcan/fw_scenarios.py PLAN OUT [SCENARIO...]
 
@@ -24,9 +24,10 @@ import subprocess
 import sys
 import time
 
+from exemplar.formats.fw_codes import Cmd, State  # the .venv's python: exemplar is installed (editable)
+from exemplar.procs.process import stop_process
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tools"))
-from exemplar.netns import stop_process  # noqa: E402  (after the path)
 BIN = ROOT / "build" / "bin"
 FW = BIN / "exemplar-fw"
 EMU = BIN / "exemplar-can-drive-emu"
@@ -41,7 +42,7 @@ class Host:
         import can
         import cantools
 
-        from exemplar.can_upload import DBC
+        from exemplar.canbus.upload import DBC
         self.can = can
         self.db = cantools.database.load_file(str(DBC))
         self.st = self.db.get_message_by_name("FW_STATUS")
@@ -79,7 +80,7 @@ class Host:
                          f"{self.statuses[-1] if self.statuses else None}")
 
     def command(self, name, timeout=3.0, **gains):
-        code = {"load": 1, "arm": 2, "start": 3, "abort": 4, "reset": 5, "set_gains": 6}[name]
+        code = int(Cmd[name.upper()])
         self.seq = (self.seq + 1) & 0xFFFF
         sig = {"command": code, "sequence": self.seq, "box_kp": gains.get("box_kp", -1.0),
                "box_kd": gains.get("box_kd", -1.0), "joint_gain_scale": gains.get("joint_gain_scale", -1.0)}
@@ -89,7 +90,7 @@ class Host:
         return self.wait(lambda s: s["last_command_sequence"] == seq, timeout, f"the status after {name}")
 
     def upload(self, plan, **kw):
-        from exemplar.can_upload import CanUploader, UploadRefused
+        from exemplar.canbus.upload import CanUploader, UploadRefused
         up = CanUploader(self.up_bus, db=self.db)
         t0 = time.monotonic()
         try:
@@ -131,7 +132,7 @@ class Scenario:
 
 
 def q0_arg(plan_path):
-    from exemplar.plan_table import read_plan
+    from exemplar.formats.plan_table import read_plan
     return ",".join(f"{x:.6f}" for x in read_plan(plan_path)["q"][0])
 
 
@@ -177,7 +178,7 @@ def fault(host, out, plan_path, q0, name, emu_fault):
                             stdout=open(out / f"{name}.candump.log", "w"))
     host.wait(lambda s: s["cycles"] > 20, 10.0, f"{name}: the first steps")
     r["arm"] = host.command("arm")
-    r["fault"] = host.wait(lambda s: s["state"] == 5, 20.0, f"{name}: FAULT")
+    r["fault"] = host.wait(lambda s: s["state"] == State.FAULT, 20.0, f"{name}: FAULT")
     host.pump(0.6)
     if name == "error":
         r["reset"] = host.command("reset")
@@ -213,7 +214,7 @@ def realtime(host, out, plan_path, q0):
     host.wait(lambda s: s["cycles"] > 50, 10.0, "realtime: the first cycles")
     for _ in range(5):  # a joint state at most 2 cycles old is needed; TCG can stall the drives
         r["arm"] = host.command("arm")
-        if r["arm"]["state"] == 2:
+        if r["arm"]["state"] == State.ARMED:
             break
         host.pump(0.2)
     host.pump(2.0)

@@ -15,7 +15,6 @@ it to check that writer and readers agree byte for byte.
 """
 from __future__ import annotations
 
-import enum
 import math
 import os
 import struct
@@ -23,6 +22,8 @@ import zlib
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from exemplar.formats.fw_codes import PlanReason
 
 MAGIC = b"EXPL"
 VERSION = 1
@@ -39,18 +40,8 @@ _HEADER = struct.Struct("<4sHHIII32sIIHHIIIffIII")
 assert _HEADER.size == FIXED_HEADER_BYTES
 
 
-class Reason(enum.IntEnum):
-    OK = 0
-    BAD_MAGIC = 1
-    UNSUPPORTED_VERSION = 2
-    SIZE_MISMATCH = 3
-    CRC_MISMATCH = 4
-    ROBOT_MISMATCH = 5
-    BAD_JOINT_COUNT = 6
-    BAD_CHANNEL_LAYOUT = 7
-    NON_FINITE = 8
-    VALUE_OUTSIDE_LIMITS = 9
-    BAD_FIELD = 10
+# The plan reason codes (docs/plan-format.md) are the firmware's: fw_codes.h's fw_plan_reason_t.
+Reason = PlanReason
 
 
 class PlanFormatError(ValueError):

@@ -1,7 +1,7 @@
 """Draw a simulated run like the paper's Fig 10: the humanoid and the box at
 fixed intervals, side by side, from a recorded LCM log of sim_truth_t.
 
-    python -m exemplar.filmstrip LOG.lcm OUT.png [--gif OUT.gif] [--every S | --frames N]
+    python -m exemplar.plots.filmstrip LOG.lcm OUT.png [--gif OUT.gif] [--every S | --frames N]
                                  [--robot URDF] [--azimuth DEG] [--elevation DEG]
 
 LOG.lcm: an LCM event log (lcm.EventLog) with EXEMPLAR_SIM_TRUTH events, e.g.
@@ -22,7 +22,6 @@ import argparse
 import math
 import pathlib
 import sys
-import xml.etree.ElementTree as ET
 
 import matplotlib
 
@@ -31,127 +30,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 
-from exemplar import plot_cli  # noqa: E402
+from exemplar.formats.geometry import quat_to_matrix  # noqa: E402
+from exemplar.formats.urdf import DEFAULT_URDF as DEFAULT_ROBOT, Robot  # noqa: E402,F401
+from exemplar.plots import common  # noqa: E402
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-DEFAULT_ROBOT = ROOT / "data" / "robot" / "humanoid.urdf"
 CHANNEL = "EXEMPLAR_SIM_TRUTH"
 FORCE_SCALE = 0.005  # m of arrow per N
 BOX_COLOUR = "#c8a165"
 TABLE_COLOUR = "#8c7b6b"
 PER_ROW = 4
-
-
-# ----------------------------------------------------------------------------- the robot (URDF)
-
-def _xyz(text, default="0 0 0"):
-    return np.array([float(v) for v in (text or default).split()], float)
-
-
-def _rpy_matrix(rpy):
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
-
-
-def _axis_angle(axis, angle):
-    x, y, z = axis / np.linalg.norm(axis)
-    c, s, t = math.cos(angle), math.sin(angle), 1 - math.cos(angle)
-    return np.array([[t * x * x + c, t * x * y - s * z, t * x * z + s * y],
-                     [t * x * y + s * z, t * y * y + c, t * y * z - s * x],
-                     [t * x * z - s * y, t * y * z + s * x, t * z * z + c]])
-
-
-def _transform(origin):
-    t = np.eye(4)
-    if origin is not None:
-        t[:3, :3] = _rpy_matrix(_xyz(origin.get("rpy")))
-        t[:3, 3] = _xyz(origin.get("xyz"))
-    return t
-
-
-class Robot:
-    """The URDF's revolute joints in file order (Exemplar's joint order) and each
-    link's visual shapes; forward kinematics from the root at the world origin."""
-
-    def __init__(self, path):
-        try:
-            root = ET.parse(path).getroot()
-        except (OSError, ET.ParseError) as e:
-            raise ValueError(f"robot {path}: {e}") from e
-        colours = {m.get("name"): m.find("color").get("rgba") for m in root.findall("material") if m.find("color") is not None}
-        self.visuals = {}
-        for link in root.findall("link"):
-            shapes = []
-            for v in link.findall("visual"):
-                g = v.find("geometry")
-                if g is None or len(g) == 0:
-                    continue
-                mat = v.find("material")
-                rgba = None
-                if mat is not None:
-                    c = mat.find("color")
-                    rgba = c.get("rgba") if c is not None else colours.get(mat.get("name"))
-                colour = tuple(float(x) for x in (rgba or "0.7 0.7 0.7 1").split())
-                shapes.append((_transform(v.find("origin")), g[0].tag, g[0].attrib, colour))
-            self.visuals[link.get("name")] = shapes
-        self.joints = []
-        children = set()
-        for j in root.findall("joint"):
-            children.add(j.find("child").get("link"))
-            self.joints.append({"name": j.get("name"), "type": j.get("type"), "parent": j.find("parent").get("link"),
-                                "child": j.find("child").get("link"), "origin": _transform(j.find("origin")),
-                                "axis": _xyz(j.find("axis").get("xyz") if j.find("axis") is not None else None, "1 0 0")})
-        roots = [name for name in self.visuals if name not in children]
-        if len(roots) != 1:
-            raise ValueError(f"robot {path}: expected one root link, found {roots}")
-        self.root = roots[0]
-        self.actuated = [j["name"] for j in self.joints if j["type"] in ("revolute", "continuous")]
-
-    def link_poses(self, q):
-        """World 4x4 pose of every link for joint angles q (in self.actuated order)."""
-        if len(q) < len(self.actuated):
-            raise ValueError(f"{len(q)} joint angles for {len(self.actuated)} joints")
-        angle = dict(zip(self.actuated, q))
-        poses = {self.root: np.eye(4)}
-        pending = list(self.joints)
-        while pending:
-            progressed = False
-            for j in list(pending):
-                if j["parent"] in poses:
-                    r = np.eye(4)
-                    if j["name"] in angle:
-                        r[:3, :3] = _axis_angle(j["axis"], angle[j["name"]])
-                    poses[j["child"]] = poses[j["parent"]] @ j["origin"] @ r
-                    pending.remove(j)
-                    progressed = True
-            if not progressed:
-                raise ValueError("the URDF's joints do not form a tree from its root")
-        return poses
-
-    def primitives(self, q):
-        """Drawable shapes in the world: ("sphere", centre, radius, colour),
-        ("cylinder", end0, end1, radius, colour), ("box", 8 corners, colour)."""
-        out = []
-        for link, pose in self.link_poses(q).items():
-            for origin, kind, attrib, colour in self.visuals.get(link, []):
-                t = pose @ origin
-                if kind == "sphere":
-                    out.append(("sphere", t[:3, 3], float(attrib["radius"]), colour))
-                elif kind == "cylinder":
-                    h = 0.5 * float(attrib["length"])
-                    out.append(("cylinder", (t @ [0, 0, -h, 1])[:3], (t @ [0, 0, h, 1])[:3], float(attrib["radius"]), colour))
-                elif kind == "box":
-                    sx, sy, sz = 0.5 * _xyz(attrib["size"])
-                    corners = [(t @ [a * sx, b * sy, c * sz, 1])[:3] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]
-                    out.append(("box", np.array(corners), colour))
-        return out
-
-    def hand_centres(self, q, offset=(0, 0, -0.08)):
-        poses = self.link_poses(q)
-        return [(poses[name] @ [*offset, 1])[:3] for name in ("r_hand", "l_hand")]
 
 
 # ----------------------------------------------------------------------------- the log
@@ -179,18 +66,11 @@ def read_truth(path):
     return msgs
 
 
-def quat_matrix(q):
-    w, x, y, z = q
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
-
-
 def box_faces(m):
     """The box prism's faces (lists of world points) from a truth message."""
     n = m.box_num_vertices
     poly = np.array([m.box_vertices[i] for i in range(n)], float)
-    r, c, h = quat_matrix(m.box_quaternion), np.array(m.box_position, float), 0.5 * m.box_depth
+    r, c, h = quat_to_matrix(m.box_quaternion), np.array(m.box_position, float), 0.5 * m.box_depth
     corners = [[c + r @ np.array([p[0], p[1], z]) for p in poly] for z in (-h, h)]
     faces = [corners[0][::-1], corners[1]]
     for i in range(n):
@@ -356,7 +236,7 @@ def write_gif(msgs, robot, view, table, lo, hi, path, fps=15):
 # ----------------------------------------------------------------------------- command line
 
 def parser():
-    p = argparse.ArgumentParser(prog="python -m exemplar.filmstrip", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python -m exemplar.plots.filmstrip", description=__doc__.split("\n\n")[0])
     p.add_argument("log", help="LCM log with EXEMPLAR_SIM_TRUTH (exemplar-sim --log-truth)")
     p.add_argument("out", help="PNG to write")
     p.add_argument("--gif", help="also write an animated GIF here")
@@ -389,7 +269,7 @@ def draw(args):
 
 
 def main(argv=None):
-    return plot_cli.run("exemplar.filmstrip", parser(), draw, argv)
+    return common.cli("exemplar.plots.filmstrip", parser(), draw, argv)
 
 
 if __name__ == "__main__":

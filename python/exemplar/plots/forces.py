@@ -1,6 +1,6 @@
 """Plot one FORCES.json (contact forces over a tumble, example and target) like the paper's Fig 3.
 
-    python -m exemplar.plot_forces FORCES.json OUT.png
+    python -m exemplar.plots.forces FORCES.json OUT.png
 
 One row per motion (the example on top, the target below). Left: a filmstrip of
 snapshots at 1/3 s intervals (a multiple of it when the motion is long), each
@@ -48,8 +48,8 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import FancyArrowPatch, Polygon, Rectangle  # noqa: E402
 from matplotlib.path import Path  # noqa: E402
 
-from exemplar.plot_regions import CONTACT_COLOURS, GROUND_COLOUR, InputError, load_json, num, req  # noqa: E402
-from exemplar import plot_cli  # noqa: E402
+from exemplar.plots.common import CONTACT_COLOURS, GROUND_COLOUR, InputError, load_json, num, req  # noqa: E402
+from exemplar.plots import common  # noqa: E402
 
 FIGSIZE = (24.0, 8.0)  # inches
 DPI = 100
@@ -491,12 +491,12 @@ def plot(F, out):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m exemplar.plot_forces",
+    ap = argparse.ArgumentParser(prog="python -m exemplar.plots.forces",
                                  description="Plot a FORCES.json (example and target contact forces over a "
                                              "tumble) like the paper's Fig 3.")
     ap.add_argument("forces", help="FORCES.json written by the planner")
     ap.add_argument("out", help="output PNG")
-    return plot_cli.run("plot_forces", ap, lambda a: plot(Forces(load_json(a.forces)), a.out), argv)
+    return common.cli("plot_forces", ap, lambda a: plot(Forces(load_json(a.forces)), a.out), argv)
 
 
 if __name__ == "__main__":

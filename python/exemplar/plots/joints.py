@@ -1,6 +1,6 @@
 """Plot one JOINTS.json (a humanoid's joint trajectories for a manipulation plan) against its limits.
 
-    python -m exemplar.plot_joints JOINTS.json OUT.png
+    python -m exemplar.plots.joints JOINTS.json OUT.png
 
 OUT.png: one cell per joint, laid out one row per group (waist, right arm, left
 arm; grouped by name, else seven to a row). In each cell the upper panel is
@@ -40,8 +40,8 @@ import numpy as np  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
-from exemplar.plot_regions import InputError, load_json, num, req  # noqa: E402
-from exemplar import plot_cli  # noqa: E402
+from exemplar.plots.common import InputError, load_json, num, req  # noqa: E402
+from exemplar.plots import common  # noqa: E402
 
 COLS = 7
 DPI = 100
@@ -365,7 +365,7 @@ def torque_path(out):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m exemplar.plot_joints",
+    ap = argparse.ArgumentParser(prog="python -m exemplar.plots.joints",
                                  description="Plot a JOINTS.json (joint trajectories of a plan) against the joint "
                                              "limits; also OUT-torque.png when the file has torques.")
     ap.add_argument("joints", help="JOINTS.json written by the planner")
@@ -376,7 +376,7 @@ def main(argv=None):
         if J.has_torque:
             plot_torques(J, torque_path(a.out))
 
-    return plot_cli.run("plot_joints", ap, draw, argv)
+    return common.cli("plot_joints", ap, draw, argv)
 
 
 if __name__ == "__main__":

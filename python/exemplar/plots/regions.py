@@ -1,6 +1,6 @@
 """Plot one REGIONS.json written by `exemplar-plan regions`, laid out like the paper's Fig 7.
 
-    python -m exemplar.plot_regions REGIONS.json OUT.png
+    python -m exemplar.plots.regions REGIONS.json OUT.png
 
 Left: the example object, its hand contacts with their friction cones, the two
 extreme ground cones at the pivot (solid triangle) and the ground line.
@@ -32,67 +32,16 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import FancyArrowPatch, Patch, Polygon, Rectangle, Wedge  # noqa: E402
 from matplotlib.ticker import FuncFormatter, MultipleLocator  # noqa: E402
 
-from exemplar import plot_cli  # noqa: E402
+from exemplar.plots import common  # noqa: E402
+from exemplar.plots.common import (CONTACT_COLOURS, GROUND_COLOUR, InputError, colour, fmt_num, load_json,  # noqa: E402,F401
+                                    num, opt_num, req, vec)
 
 FIGSIZE = (18.0, 7.0)  # inches
 DPI = 100
 PIXELS = (int(FIGSIZE[0] * DPI), int(FIGSIZE[1] * DPI))  # (width, height) of the PNG
 
-CONTACT_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2"]
-GROUND_COLOUR = "#8c6d46"
 OBJECT_FACE = "#eeeeee"
 BIG = 1e3  # stands in for "no constraint" in the margin grids
-
-
-class InputError(ValueError):
-    """The JSON does not have the shape the plotter needs."""
-
-
-# ----------------------------------------------------------------------------- input
-
-def num(v, where):
-    """A JSON number, or one of the strings "+inf", "-inf", "inf", "nan"."""
-    if isinstance(v, bool):
-        raise InputError(f"{where}: expected a number, got {v!r}")
-    if isinstance(v, (int, float)):
-        return float(v)
-    if isinstance(v, str):
-        s = v.strip().lower()
-        if s in ("+inf", "inf", "infinity", "+infinity"):
-            return math.inf
-        if s in ("-inf", "-infinity"):
-            return -math.inf
-        if s == "nan":
-            return math.nan
-    raise InputError(f"{where}: expected a number, got {v!r}")
-
-
-def opt_num(v, where):
-    return None if v is None else num(v, where)
-
-
-def req(d, key, where):
-    if not isinstance(d, dict):
-        raise InputError(f"{where}: expected an object, got {type(d).__name__}")
-    if key not in d:
-        raise InputError(f"{where}.{key}: missing" if where else f"{key}: missing")
-    return d[key]
-
-
-def vec(v, where, n=2):
-    if not isinstance(v, (list, tuple)) or len(v) != n:
-        raise InputError(f"{where}: expected a list of {n} numbers, got {v!r}")
-    return np.array([num(x, f"{where}[{k}]") for k, x in enumerate(v)])
-
-
-def load_json(path):
-    try:
-        with open(path, encoding="utf-8") as f:
-            return json.load(f)
-    except json.JSONDecodeError as e:
-        raise InputError(f"{path}: not valid JSON ({e.msg} at line {e.lineno} column {e.colno})") from None
-    except OSError as e:
-        raise InputError(f"{path}: {e.strerror}") from None
 
 
 def cross(a, b):
@@ -267,20 +216,6 @@ class Regions:
 
 
 # ----------------------------------------------------------------------------- drawing helpers
-
-def colour(i):
-    return CONTACT_COLOURS[i % len(CONTACT_COLOURS)]
-
-
-def fmt_num(v, digits=3):
-    if v is None:
-        return "n/a"
-    if math.isinf(v):
-        return "+\u221e" if v > 0 else "\u2212\u221e"
-    if math.isnan(v):
-        return "nan"
-    return f"{v:.{digits}g}"
-
 
 def object_limits(ax, obj, extra=()):
     """Frame the object, the points in `extra` (arrow tails, labels) and room for pivot and ground."""
@@ -677,11 +612,11 @@ def plot(R, out):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m exemplar.plot_regions",
+    ap = argparse.ArgumentParser(prog="python -m exemplar.plots.regions",
                                  description="Plot a REGIONS.json (exemplar-plan regions) like the paper's Fig 7.")
     ap.add_argument("regions", help="REGIONS.json written by exemplar-plan regions")
     ap.add_argument("out", help="output PNG")
-    return plot_cli.run("plot_regions", ap, lambda a: plot(Regions(load_json(a.regions)), a.out), argv)
+    return common.cli("plot_regions", ap, lambda a: plot(Regions(load_json(a.regions)), a.out), argv)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """Planned against measured for one closed-loop run: the box angle about the
 pivot, and each hand's contact force magnitude, over time.
 
-    python -m exemplar.plot_run RUN.npz OUT.png
+    python -m exemplar.plots.run RUN.npz OUT.png
 
 RUN.npz holds: t_plan, theta_plan, force_plan (n, 2) from the plan table;
 t, theta, force (m, 2) from the simulator's truth; t_start (plan start in
@@ -18,7 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from exemplar import plot_cli  # noqa: E402
+from exemplar.plots import common  # noqa: E402
 
 HAND = ("right hand", "left hand")
 COLOURS = ("tab:blue", "tab:red")
@@ -52,11 +52,11 @@ def plot(run: dict, out: str) -> None:
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m exemplar.plot_run",
+    ap = argparse.ArgumentParser(prog="python -m exemplar.plots.run",
                                  description="Planned vs measured box angle and hand forces of a closed-loop run.")
     ap.add_argument("run", help="RUN.npz written by the orchestrator")
     ap.add_argument("out", help="output PNG")
-    return plot_cli.run("plot_run", ap, lambda a: plot(dict(np.load(a.run, allow_pickle=False)), a.out), argv)
+    return common.cli("plot_run", ap, lambda a: plot(dict(np.load(a.run, allow_pickle=False)), a.out), argv)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """Plot one SWEEP.json (contact-region size as one parameter varies), like the paper's Figs 8 and 9.
 
-    python -m exemplar.plot_sweep SWEEP.json OUT.png [--fraction]
+    python -m exemplar.plots.sweep SWEEP.json OUT.png [--fraction]
 
 "vary": "aspect"  Fig 8 left: the pivot-to-COM angles that admit a plan, as a
                   quarter-circle fan about the pivot (green: a plan exists, grey:
@@ -30,8 +30,8 @@ import numpy as np  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch, Polygon, Rectangle, Wedge  # noqa: E402
 
-from exemplar.plot_regions import InputError, colour, fmt_num, load_json, num, opt_num, req  # noqa: E402
-from exemplar import plot_cli  # noqa: E402
+from exemplar.plots.common import InputError, colour, fmt_num, load_json, num, opt_num, req  # noqa: E402
+from exemplar.plots import common  # noqa: E402
 
 DPI = 100
 FIGSIZES = {"aspect": (15.0, 6.5), "mu": (9.0, 7.0), "beta": (9.0, 7.0)}  # inches
@@ -344,12 +344,12 @@ def plot(S, out, fraction):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m exemplar.plot_sweep",
+    ap = argparse.ArgumentParser(prog="python -m exemplar.plots.sweep",
                                  description="Plot a SWEEP.json like the paper's Fig 8 left / Fig 9.")
     ap.add_argument("sweep", help="SWEEP.json")
     ap.add_argument("out", help="output PNG")
     ap.add_argument("--fraction", action="store_true", help="plot region length as a fraction of the perimeter")
-    return plot_cli.run("plot_sweep", ap, lambda a: plot(Sweep(load_json(a.sweep)), a.out, a.fraction), argv)
+    return common.cli("plot_sweep", ap, lambda a: plot(Sweep(load_json(a.sweep)), a.out, a.fraction), argv)
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ thread is switched into it with setns(2) and switched straight back (a socket st
 the namespace it was created in). Needs CAP_SYS_ADMIN (root, or a user namespace);
 `NetNamespace.available()` says whether it works here and why not.
 
-From a shell: `python -m exemplar.netns -- CMD ARGS...` runs CMD in a fresh namespace
+From a shell: `python -m exemplar.procs.netns -- CMD ARGS...` runs CMD in a fresh namespace
 (e.g. a shell script that starts the simulator, the firmware and the orchestrator).
 """
 from __future__ import annotations
@@ -30,18 +30,9 @@ import subprocess
 import sys
 import threading
 
+from exemplar.procs.process import stop_process, stop_processes
+
 LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
-
-
-def stop_process(p: subprocess.Popen, timeout: float = 5.0) -> int:
-    """SIGTERM, then SIGKILL after `timeout` s; the exit status."""
-    if p.poll() is None:
-        p.terminate()
-    try:
-        return p.wait(timeout)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        return p.wait()
 
 
 def lcm_tool(name: str) -> str:
@@ -55,6 +46,8 @@ def lcm_tool(name: str) -> str:
     if not os.path.exists(path):
         raise NetnsError(f"{name} not found in the LCM wheel ({path})")
     return path
+
+
 CLONE_NEWNET = 0x40000000
 _SETUP = "ip link set lo up && ip route add 224.0.0.0/4 dev lo && echo ready && exec sleep 2147483647"
 
@@ -84,7 +77,7 @@ class NetNamespace:
                                         stderr=subprocess.PIPE, text=True)
         ready = _readline(self._holder.stdout, timeout)
         if ready.strip() != "ready":
-            self._holder.kill()
+            self._holder.kill()  # at once: it never became ready
             _, err = self._holder.communicate(timeout=timeout)
             raise NetnsError(f"could not create a network namespace with `unshare -n` "
                              f"(exit {self._holder.returncode}): {err.strip() or 'no output'}")
@@ -150,18 +143,8 @@ class NetNamespace:
 
     # -- teardown ------------------------------------------------------------------
     def close(self, timeout: float = 3.0) -> None:
-        for p in self._children:
-            if p.poll() is None:
-                p.terminate()
-        for p in self._children:
-            try:
-                p.wait(timeout=timeout)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
-        if self._holder.poll() is None:
-            self._holder.kill()
-            self._holder.wait()
+        stop_processes(self._children, timeout)
+        stop_process(self._holder, timeout)
 
     def __enter__(self):
         return self
@@ -183,7 +166,7 @@ def main(argv=None) -> int:
     if argv and argv[0] == "--":
         argv = argv[1:]
     if not argv or argv[0] in ("-h", "--help"):
-        print("usage: python -m exemplar.netns -- CMD [ARGS...]\n"
+        print("usage: python -m exemplar.procs.netns -- CMD [ARGS...]\n"
               f"Runs CMD in a fresh network namespace (loopback only, multicast routed to lo);\n"
               f"use LCM URL {LCM_URL}.")
         return 0 if argv else 2
@@ -191,7 +174,7 @@ def main(argv=None) -> int:
         with NetNamespace() as ns:
             return ns.run(argv).returncode
     except NetnsError as e:
-        print(f"exemplar.netns: {e}", file=sys.stderr)
+        print(f"exemplar.procs.netns: {e}", file=sys.stderr)
         return 1
 
 

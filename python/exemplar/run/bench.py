@@ -1,4 +1,7 @@
-"""make bench: the closed loop's speed and timing (issue 6).
+"""make bench: the closed loop's speed and timing (issues 6 and 7).
+
+    python -m exemplar.run.bench [--runs N]            over LCM (1. and 2. below)
+    python -m exemplar.run.bench --can [--target T]    over CAN, inside tests/vcan/run.sh (3.)
 
 1. Lockstep: wall time per simulated second of firmware + simulator over LCM
    (from the simulator's own count: steps and wall seconds over its whole run,
@@ -8,43 +11,50 @@
 2. Real time: one run with the firmware on its 1 kHz timer (SCHED_FIFO when
    allowed) and the simulator in real time: the firmware's deadline misses and
    period error, and whether the task succeeded.
-Each run is a full `python -m exemplar.run --no-plots`; numbers are from this run.
+3. CAN: one closed loop over CAN inside tests/vcan/run.sh (five buses), its lockstep
+   rate and wall time per simulated second, overall and while the plan runs.
+Each run is a full `python -m exemplar.run --no-plots`; numbers are from this run
+(the simulator's own count from its sim_timing_t, in result.json's timing["sim"]).
 """
 from __future__ import annotations
 
 import argparse
 import json
 import pathlib
-import re
+import os
 import subprocess
 import sys
 import tempfile
+import time
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-DONE = re.compile(r"done: (\d+) steps \(([\d.]+) s simulated.*?in ([\d.]+) s wall")
+from exemplar.paths import ROOT
 
 
-def one_run(out: pathlib.Path, *extra) -> tuple[dict, str]:
-    r = subprocess.run([sys.executable, "-m", "exemplar.run", str(ROOT / "data/demonstration.json"),
+
+def one_run(out: pathlib.Path, *extra) -> dict:
+    subprocess.run([sys.executable, "-m", "exemplar.run", str(ROOT / "data/demonstration.json"),
                         str(ROOT / "data/targets/box-30x52.json"), "--out", str(out), "--no-plots", *extra],
                        capture_output=True, text=True, timeout=300)
-    result = json.loads((out / "result.json").read_text()) if (out / "result.json").exists() else {}
-    return result, (out / "sim.log").read_text() if (out / "sim.log").exists() else ""
+    return json.loads((out / "result.json").read_text()) if (out / "result.json").exists() else {}
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m exemplar.bench_closed_loop", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--runs", type=int, default=3)
+    ap = argparse.ArgumentParser(prog="python -m exemplar.run.bench", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--runs", type=int, default=3, help="lockstep runs over LCM")
+    ap.add_argument("--can", action="store_true", help="the closed loop over CAN instead (tests/vcan/run.sh)")
+    ap.add_argument("--target", default=str(ROOT / "data" / "targets" / "box-example.json"), help="--can: the target")
     args = ap.parse_args(argv)
+    if args.can:
+        return bench_can(args.target)
     with tempfile.TemporaryDirectory() as tmp:
         rates = []
         for i in range(args.runs):
-            result, simlog = one_run(pathlib.Path(tmp) / f"lockstep-{i}")
-            m = DONE.search(simlog)
-            if not m:
+            result = one_run(pathlib.Path(tmp) / f"lockstep-{i}")
+            sim = result.get("timing", {}).get("sim")
+            if not sim:
                 print(f"closed loop (lockstep): run {i} did not report its steps; {result.get('success')}")
                 continue
-            steps, sim_s, wall_s = int(m[1]), float(m[2]), float(m[3])
+            steps, sim_s, wall_s = sim["steps"], sim["simulated_s"], sim["wall_s"]
             rates.append(steps / wall_s)
             print(f"closed loop (lockstep) run {i}: {steps} steps = {sim_s:.2f} s simulated in {wall_s:.2f} s wall: "
                   f"{wall_s / sim_s:.3f} s wall per simulated s ({steps / wall_s:.0f} steps/s); "
@@ -54,12 +64,39 @@ def main(argv=None) -> int:
             print(f"closed loop (lockstep): 10 simulated s take {10000 / best:.2f} s wall at best, {10000 / worst:.2f} s "
                   f"at worst over {len(rates)} runs (goal < 2 s: {'met' if 10000 / best < 2 else 'NOT met'})")
         # 10 stale cycles allowed, as in tests/python/test_closed_loop.py (host stalls of 2-5 ms)
-        result, _ = one_run(pathlib.Path(tmp) / "realtime", "--realtime", "--fw-arg=--joint-stale-cycles", "--fw-arg=10")
+        result = one_run(pathlib.Path(tmp) / "realtime", "--realtime", "--fw-arg=--joint-stale-cycles", "--fw-arg=10")
         t = result.get("timing", {})
         print(f"closed loop (real time): {t.get('cycles', 0)} firmware cycles at 1 kHz, {t.get('overruns', 0)} deadline "
               f"misses, period error per 100 ms: median of maxima {t.get('period_max_error_us_median', float('nan')):.0f} us, "
               f"worst {t.get('period_max_error_us_max', float('nan')):.0f} us; task "
               f"{'succeeded' if result.get('success') else 'FAILED'}")
+    return 0
+
+
+def bench_can(target) -> int:
+    """One closed loop over CAN inside tests/vcan/run.sh (five buses), its lockstep
+    rate and wall time per simulated second, overall and while the plan runs."""
+    cpu = os.environ.get("EXEMPLAR_VCAN_CPU", "Nehalem")
+    with tempfile.TemporaryDirectory(prefix="run-can-bench-") as d:
+        t0 = time.monotonic()
+        r = subprocess.run([str(ROOT / "tests" / "vcan" / "run.sh"), "--buses", "5", "--rw", d, "--timeout", "600", "--",
+                            sys.executable, "-m", "exemplar.run", str(ROOT / "data" / "demonstration.json"), target,
+                            "--transport", "can", "--no-plots", "--lockstep-timeout", "10", "--out", f"{d}/run"],
+                           capture_output=True, text=True, timeout=700,
+                           env={**os.environ, "EXEMPLAR_VCAN_CPU": cpu, "EXEMPLAR_VCAN_TIMES": "1"})
+        wall = time.monotonic() - t0
+        p = pathlib.Path(d) / "run" / "result.json"
+        res = json.loads(p.read_text()) if p.exists() else None
+    if res is None or "can" not in res:
+        print(f"closed loop over CAN: NOT MEASURED (tests/vcan/run.sh exit {r.returncode}):\n{r.stdout[-2000:]}{r.stderr[-2000:]}")
+        return 1
+    c, ph = res["can"], res["can"]["phases_wall_s"]
+    where = f"QEMU/TCG VM, -cpu {cpu}" if c["vm"] else "network namespace"
+    plan_s = ph["done"] - ph["started"]
+    print(f"Closed loop over CAN ({where}; {pathlib.Path(target).stem}, {'SUCCESS' if res['success'] else 'FAILED'}): "
+          f"{c['lockstep_steps']} lockstep steps at {c['steps_per_s']:.0f} steps/s = {c['wall_s_per_sim_s']:.1f} s of "
+          f"wall time per simulated s; while the plan runs (contacts) {plan_s / c['plan_duration_s']:.1f} s per simulated s; "
+          f"whole run {wall:.0f} s; CPU s {c['cpu_s']}")
     return 0
 
 

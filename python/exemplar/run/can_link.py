@@ -1,40 +1,34 @@
-"""exemplar run --transport can: the closed loop of exemplar.run with the firmware on
-SocketCAN (issue 7).
+"""The closed loop's CAN bridge (exemplar.run.link; issue 7): the firmware on
+SocketCAN, the one sequence of exemplar.run.sequence.
 
     tests/vcan/run.sh --buses 5 --rw OUT -- .venv/bin/python -m exemplar.run DEMO TARGET --transport can --out OUT
 
 Needs the five CAN FD interfaces of can/README.md up (vcan0..vcan4, or the list in
 $EXEMPLAR_CAN_IF, bus order torso, r_shoulder, r_forearm, l_shoulder, l_forearm):
 tests/vcan/run.sh provides them (a namespace where the kernel has vcan, else a
-QEMU VM). The steps are exemplar.run's, the links are CAN's:
+QEMU VM). The parts:
 
-1. plan for the expected box place (the simulator's first posture), as exemplar.run;
-2. `candump -L` of all five buses into OUT/candump.log; exemplar-fw --transport can
-   --lockstep; this process as the host on the torso bus (python-can + the DBC):
-   FW_STATUS in, FW_COMMAND out; exemplar-sim --transport can --lockstep --brakes
-   plays the 17 drives and the vision node; its truth goes to OUT/run.lcm
-   (--log-truth, LCM memq: the truth is the test oracle, not a robot's bus);
-3. the box measured from the vision node's BOX_STATE frames (as a real host on the
-   torso bus would), the plan made for it and uploaded by the block transfer of
-   exemplar.can_upload, LOAD, ARM, the approach, START, DONE, the settle time;
-4. judged by exemplar.run.judge from the truth and the FW_STATUS frames (the
-   firmware's clock in lockstep is the simulated time, step = cycles - 1, so a
-   status's time is (cycles - 1) ms): result.json (plus a "can" section), run.npz;
-   OUT/candump.txt: the log decoded by exemplar.can_decode (only outside the VM,
-   or with EXEMPLAR_CAN_DECODE=1: under TCG Python decodes ~1000 frames/s and a
-   run has ~150 000; the caller decodes OUT/candump.log on the host instead).
+- `candump -L` of all five buses into OUT/candump.log; exemplar-fw --transport can
+  --lockstep; this process as the host on the torso bus (python-can + the DBC):
+  FW_STATUS in, FW_COMMAND out; exemplar-sim --transport can --lockstep --brakes
+  plays the 17 drives and the vision node; its truth goes to OUT/run.lcm
+  (--log-truth, LCM memq: the truth is the test oracle, not a robot's bus);
+- the box measured from the vision node's BOX_STATE frames (as a real host on the
+  torso bus would), the plan uploaded by the block transfer of exemplar.canbus.upload;
+- judged by exemplar.run.judge from the truth and the FW_STATUS frames (the
+  firmware's clock in lockstep is the simulated time, step = cycles - 1, so a
+  status's time is (cycles - 1) ms): result.json (plus a "can" section), run.npz;
+  OUT/candump.txt: the log decoded by exemplar.canbus.decode (only outside the VM,
+  or with EXEMPLAR_CAN_DECODE=1: under TCG Python decodes ~1000 frames/s and a
+  run has ~150 000; the caller decodes OUT/candump.log on the host instead).
 
 Waits are on progress, not on wall time: a part "did not answer" (exit 3) when the
 firmware's cycle count stops moving for --timeout s or a process exits; under TCG
 a simulated second takes ~12 s of wall time.
-
-Exit status as exemplar.run: 0 success, 1 ran and failed, 2 no plan / bad input,
-3 a part did not answer.
 """
 from __future__ import annotations
 
 import json
-import math
 import os
 import pathlib
 import shutil
@@ -44,23 +38,16 @@ import tempfile
 import time
 import types
 
-from exemplar.netns import stop_process
-from exemplar.run import BIN, RunError, judge, log, plan_before_start, plan_for, read_log
+from exemplar.formats.fw_codes import Cmd, State
+from exemplar.paths import BIN
+from exemplar.procs.process import stop_process
+from exemplar.run.link import Link, NoAnswer, Refused, RunError, log
 
 CAN_IF_DEFAULT = "vcan0,vcan1,vcan2,vcan3,vcan4"
 PERIOD_S = 1e-3  # exemplar-fw's default --rate 1000: lockstep step k is at k ms of simulated time
 APPROACH_S = 1.0  # exemplar-fw's default --approach
-STATE_NAMES = {0: "IDLE", 1: "LOADED", 2: "ARMED", 3: "RUNNING", 4: "DONE", 5: "FAULT"}
-COMMANDS = {"load": 1, "arm": 2, "start": 3, "abort": 4, "reset": 5, "set_gains": 6}
-REFUSED_APPROACH = 107
-
-
-class Refused(RunError):
-    """A command the firmware refused: the run stops there (exit 1)."""
-
-    def __init__(self, name, status):
-        super().__init__(1, f"{name} refused: reason {status.last_refusal} (state {STATE_NAMES.get(status.state)})")
-        self.status = status
+STATE_NAMES = {s.value: s.name for s in State}
+COMMANDS = {c.name.lower(): c.value for c in Cmd}
 
 
 def tail(path: pathlib.Path, n=15) -> str:
@@ -68,6 +55,10 @@ def tail(path: pathlib.Path, n=15) -> str:
         return "\n".join(path.read_text(errors="replace").splitlines()[-n:])
     except OSError:
         return "(no log)"
+
+
+def refused(name, status):
+    return Refused(name, status, f"{name} refused: reason {status.last_refusal} (state {STATE_NAMES.get(status.state)})")
 
 
 class CanHost:
@@ -78,7 +69,7 @@ class CanHost:
         import can
         import cantools
 
-        from exemplar.can_upload import DBC
+        from exemplar.canbus.upload import DBC
 
         self.can = can
         self.db = cantools.database.load_file(str(DBC))
@@ -138,7 +129,7 @@ class CanHost:
     def check_alive(self, what):
         for name, (p, path) in self.procs.items():
             if p.poll() is not None:
-                raise RunError(3, f"{name} exited ({p.returncode}) while waiting for {what}; {path}:\n{tail(path)}")
+                raise NoAnswer(f"{name} exited ({p.returncode}) while waiting for {what}; {path}:\n{tail(path)}")
 
     def wait(self, pred, what, timeout=None):
         """Until pred() holds; RunError(3) if the firmware's cycles do not move for stall_s (or
@@ -150,9 +141,9 @@ class CanHost:
             self.check_alive(what)
             now = time.monotonic()
             if timeout is not None and now - t0 > timeout:
-                raise RunError(3, f"waited {timeout:.0f} s for {what}; last FW_STATUS {self.status}")
+                raise NoAnswer(f"waited {timeout:.0f} s for {what}; last FW_STATUS {self.status}")
             if timeout is None and now - self._progress[0] > self.stall_s:
-                raise RunError(3, f"the firmware's cycles stopped at {self._progress[1]} for {self.stall_s:.0f} s "
+                raise NoAnswer(f"the firmware's cycles stopped at {self._progress[1]} for {self.stall_s:.0f} s "
                                   f"while waiting for {what}; last FW_STATUS {self.status}")
 
     def wait_status(self, pred, what, timeout=None):
@@ -178,11 +169,11 @@ class CanHost:
         s = self.wait_status(lambda s: s.last_command_sequence == seq, f"the FW_STATUS after {name.upper()}", timeout)
         s = next(x for x in reversed(self.statuses) if x.last_command_sequence == seq)
         if s.last_refusal != 0:
-            raise Refused(name.upper(), s)
+            raise refused(name.upper(), s)
         return s
 
     def upload(self, plan: bytes):
-        from exemplar.can_upload import CanUploader, UploadRefused, UploadTimeout
+        from exemplar.canbus.upload import CanUploader, UploadRefused, UploadTimeout
 
         up = CanUploader(self.up_bus, db=self.db, timeout_s=1.0)
         t0 = time.monotonic()
@@ -191,7 +182,7 @@ class CanHost:
         except UploadRefused as e:
             raise RunError(2, f"the firmware refused the plan over CAN: {e}")
         except UploadTimeout as e:
-            raise RunError(3, f"plan upload over CAN: {e}")
+            raise NoAnswer(f"plan upload over CAN: {e}")
         return {"frames": up.sent_frames, "resends": up.resends, "seconds": time.monotonic() - t0}
 
 
@@ -217,63 +208,72 @@ def wait_quiet(path: pathlib.Path, quiet_s=1.0, cap_s=120.0):
 
 
 def decode_candump(out: pathlib.Path) -> dict:
-    """OUT/candump.txt from OUT/candump.log by exemplar.can_decode; its summary line."""
+    """OUT/candump.txt from OUT/candump.log by exemplar.canbus.decode; its summary line."""
     with open(out / "candump.txt", "w") as f:
-        r = subprocess.run([sys.executable, "-m", "exemplar.can_decode", str(out / "candump.log")],
+        r = subprocess.run([sys.executable, "-m", "exemplar.canbus.decode", str(out / "candump.log")],
                            stdout=f, stderr=subprocess.PIPE, text=True)
     return {"rc": r.returncode, "summary": r.stderr.strip().splitlines()[-1] if r.stderr.strip() else ""}
 
 
-def run(args) -> int:
-    wall0 = time.monotonic()
-    out = pathlib.Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    if args.realtime:
-        raise RunError(2, "--transport can runs in lockstep only (under TCG the simulator makes ~80 steps/s)")
-    ifaces = os.environ.get("EXEMPLAR_CAN_IF", CAN_IF_DEFAULT).split(",")
-    if len(ifaces) != 5:
-        raise RunError(2, f"EXEMPLAR_CAN_IF must name the five buses in order, got {ifaces}")
-    missing = [i for i in ifaces if not pathlib.Path("/sys/class/net", i).exists()]
-    if missing:
-        raise RunError(2, f"CAN interface(s) {', '.join(missing)} not found: run inside "
-                          f"`tests/vcan/run.sh --buses 5 -- ...` (vcan0..vcan4)")
-    plan_args = list(args.plan_arg or ())
-    first_posture, planned = plan_before_start(args, out, plan_args)
-    if planned:
-        summary, plan_bytes, plan, duration = planned
 
-    phases = {"planned_first_posture": round(time.monotonic() - wall0, 2)}
-    mark = lambda name: phases.__setitem__(name, round(time.monotonic() - wall0, 2))  # noqa: E731
-    stall = float(args.timeout)
-    can_if = ",".join(ifaces)
-    # candump -L and the truth log go to a local scratch folder and are moved into OUT at the
-    # end: in the VM OUT is a 9p share, and candump, which flushes every frame, spent ~285 us
-    # of CPU per frame writing there (as much CPU as the simulator) against ~1 us on tmpfs
-    scratch = pathlib.Path(tempfile.mkdtemp(prefix="exemplar-run-can-"))
-    truth_log, dump_log = scratch / "run.lcm", scratch / "candump.log"
-    for f in ("run.lcm", "candump.log"):
-        (out / f).unlink(missing_ok=True)
-    procs, logs, host = {}, [], None
-    try:
-        dump_f = open(dump_log, "w")
-        logs.append(dump_f)
+class CanLink(Link):
+    name = "CAN"
+    box_wait_what = "valid BOX_STATE frames from the vision node"
+    box_seen_where = " on CAN"
+    box_samples_noun = "BOX_STATE samples"
+    retry_pause = 0.1
+
+    def __init__(self, args, out, wall0=None):
+        super().__init__(args, out, wall0)
+        self.start_timeout = args.timeout  # the answer to START comes by the firmware's pace (QEMU: slow)
+        self.ifaces = os.environ.get("EXEMPLAR_CAN_IF", CAN_IF_DEFAULT).split(",")
+        self.procs, self.logs, self.host = {}, [], None
+        self.scratch = self.dump_f = None
+        self.upload_stats = None
+        self.rcs, self.cpu = {}, {}
+        self.steps0 = self.steps1 = None
+
+    def check(self) -> None:
+        if self.args.realtime:
+            raise RunError(2, "--transport can runs in lockstep only (under TCG the simulator makes ~80 steps/s)")
+        if len(self.ifaces) != 5:
+            raise RunError(2, f"EXEMPLAR_CAN_IF must name the five buses in order, got {self.ifaces}")
+        missing = [i for i in self.ifaces if not pathlib.Path("/sys/class/net", i).exists()]
+        if missing:
+            raise RunError(2, f"CAN interface(s) {', '.join(missing)} not found: run inside "
+                              f"`tests/vcan/run.sh --buses 5 -- ...` (vcan0..vcan4)")
+
+    # -- the parts ----------------------------------------------------------------
+    def start(self, first_posture) -> None:
+        args, out, ifaces = self.args, self.out, self.ifaces
+        can_if = ",".join(ifaces)
+        # candump -L and the truth log go to a local scratch folder and are moved into OUT at the
+        # end: in the VM OUT is a 9p share, and candump, which flushes every frame, spent ~285 us
+        # of CPU per frame writing there (as much CPU as the simulator) against ~1 us on tmpfs
+        self.scratch = pathlib.Path(tempfile.mkdtemp(prefix="exemplar-run-can-"))
+        truth_log, dump_log = self.scratch / "run.lcm", self.scratch / "candump.log"
+        for f in ("run.lcm", "candump.log"):
+            (out / f).unlink(missing_ok=True)
+        self.dump_f = open(dump_log, "w")
+        self.logs.append(self.dump_f)
         # -r: a big receive buffer, and a higher priority where allowed (root, as in the VM):
         # under TCG candump falls behind the buses by thousands of frames otherwise
         nice = ["nice", "-n", "-5"] if os.geteuid() == 0 else []
-        procs["candump"] = (subprocess.Popen([*nice, "candump", "-L", "-r", "33554432", *ifaces], stdout=dump_f,
-                                             stderr=subprocess.DEVNULL), dump_log)
+        self.procs["candump"] = (subprocess.Popen([*nice, "candump", "-L", "-r", "33554432", *ifaces], stdout=self.dump_f,
+                                                  stderr=subprocess.DEVNULL), dump_log)
         fw_log = open(out / "fw.log", "w")
-        logs.append(fw_log)
+        self.logs.append(fw_log)
         # Lockstep waits long for the other side (a stalled vCPU under TCG, a loaded host);
         # a step whose 17 FEEDBACK frames are split by a stall waits for the rest.
         fw_args = [str(BIN / "exemplar-fw"), "--transport", "can", "--can-if", can_if, "--lockstep",
                    "--lockstep-timeout", str(args.lockstep_timeout), "--can-step-timeout", str(args.lockstep_timeout)]
-        procs["exemplar-fw"] = (subprocess.Popen(fw_args, stdout=fw_log, stderr=subprocess.STDOUT), out / "fw.log")
-        host = CanHost(ifaces[0], stall, procs)
+        self.procs["exemplar-fw"] = (subprocess.Popen(fw_args, stdout=fw_log, stderr=subprocess.STDOUT), out / "fw.log")
+        self.host = host = CanHost(ifaces[0], float(args.timeout), self.procs)
+        self.box_samples = host.box_samples
         host.wait_status(lambda s: True, "the firmware's first FW_STATUS", timeout=args.timeout)
-        mark("firmware_up")
+        self.mark("firmware_up")
         sim_log = open(out / "sim.log", "w")
-        logs.append(sim_log)
+        self.logs.append(sim_log)
         ms = str(int(args.lockstep_timeout * 1000))
         sim_args = [str(BIN / "exemplar-sim"), "--transport", "can", "--can-if", can_if, "--lockstep", "--brakes",
                     "--plan", str(first_posture), "--target", str(args.target), "--scene", str(args.scene),
@@ -282,144 +282,99 @@ def run(args) -> int:
         if args.scenario:
             sim_args += ["--scenario", str(args.scenario)]
         sim_args += list(getattr(args, "sim_arg", None) or ())
-        procs["exemplar-sim"] = (subprocess.Popen(sim_args, stdout=sim_log, stderr=subprocess.STDOUT), out / "sim.log")
+        self.procs["exemplar-sim"] = (subprocess.Popen(sim_args, stdout=sim_log, stderr=subprocess.STDOUT), out / "sim.log")
         host.wait_status(lambda s: s.cycles >= 1, "the first FEEDBACK set reaching the firmware",
                          timeout=args.timeout * 3)
-        t_steps0, c_steps0 = host.status.t_wall, host.status.cycles
-        mark("simulator_up")
-        if args.perceive:
-            host.wait(lambda: len(host.box_samples) >= args.perceive_samples,
-                      f"{args.perceive_samples} valid BOX_STATE frames from the vision node")
-            from exemplar.perceive import write_measured_scene
+        self.steps0 = (host.status.t_wall, host.status.cycles)
+        self.mark("simulator_up")
 
-            mark("box_seen")
-            offsets = write_measured_scene(args.scene, host.box_samples, out / "scene-measured.json")
-            log(f"box seen on CAN {offsets['along'] * 100:+.1f} cm along, {offsets['across'] * 100:+.1f} cm across, "
-                f"yaw {math.degrees(offsets['yaw']):+.1f} deg from where the scene expects it "
-                f"({offsets['samples']} BOX_STATE samples): planning for it")
-            summary, plan_bytes, plan, duration = plan_for(args, out,
-                                                           plan_args + ["--scene", str(out / "scene-measured.json")])
-        mark("planned")
-        host.bus.set_filters([{"can_id": host.st.frame_id, "can_mask": 0x7FF, "extended": False}])
-        log(f"uploading the plan ({len(plan_bytes)} bytes) over CAN")
-        upload = host.upload(plan_bytes)
-        log(f"  {upload['frames']} UPLOAD_DATA frames, {upload['resends']} resends, {upload['seconds']:.1f} s")
-        mark("uploaded")
-        host.command("load", args.timeout)
-        if args.box_kp >= 0 or args.box_kd >= 0 or args.joint_gain_scale >= 0:
-            host.command("set_gains", args.timeout, box_kp=args.box_kp, box_kd=args.box_kd,
-                         joint_gain_scale=args.joint_gain_scale)
-            log(f"gains: box kp {args.box_kp}, kd {args.box_kd}, joint gain scale {args.joint_gain_scale} (< 0: the plan's)")
-        c_arm = host.command("arm", args.timeout).cycles
-        log("armed: approaching the plan's first posture")
-        mark("armed")
-        host.wait_status(lambda s: s.cycles >= c_arm + APPROACH_S / PERIOD_S + 2, "the approach")
-        for _ in range(50):
-            try:
-                host.command("start", args.timeout)
-                break
-            except Refused as e:  # the approach is still going: try again
-                if e.status.last_refusal != REFUSED_APPROACH:
-                    raise RunError(3, str(e))
-                host.pump(0.1)
-        else:
-            raise RunError(3, "START was refused 50 times (the approach did not end)")
-        log(f"running the {duration:.2f} s plan")
-        mark("started")
-        host.wait_status(lambda s: s.state in (4, 5), "the firmware reaching DONE (or FAULT)")
-        if host.status.state == 5:
-            log(f"firmware FAULT: bits 0x{host.status.fault_bits:x}, fault_node {host.status.fault_node}")
-        c_done = host.status.cycles
-        mark("done")
-        host.wait_status(lambda s: s.cycles - c_done >= (args.settle + 0.2) / PERIOD_S,
-                         f"{args.settle + 0.2} s of simulated time after the plan ended")
-        t_steps1, c_steps1 = host.status.t_wall, host.status.cycles
-        final_state = STATE_NAMES.get(host.status.state, "?")
-        mark("settled")
-    finally:
-        rcs, cpu = {}, {}
+    def mark(self, phase: str) -> None:
+        super().mark(phase)
+        if phase == "settled" and self.host is not None and self.host.status is not None:
+            self.steps1 = (self.host.status.t_wall, self.host.status.cycles)
+
+    def stop(self) -> None:
+        procs, out = self.procs, self.out
         for name in ("exemplar-sim", "exemplar-fw", "candump"):
             if name in procs:
-                cpu[name] = cpu_seconds(procs[name][0])
+                self.cpu[name] = cpu_seconds(procs[name][0])
         for name in ("exemplar-sim", "exemplar-fw"):
             if name in procs:
-                rcs[name] = stop_process(procs[name][0], 10.0)
-        if host is not None:
-            host.pump(0.1)
-            host.close()
+                self.rcs[name] = stop_process(procs[name][0], 10.0)
+        if self.host is not None:
+            self.host.pump(0.1)
+            self.host.close()
         if "candump" in procs:
-            dump_f.flush()
-            wait_quiet(dump_log)  # candump writes what is still queued in its sockets
-            rcs["candump"] = stop_process(procs["candump"][0], 10.0)
-        for f in logs:
+            self.dump_f.flush()
+            wait_quiet(procs["candump"][1])  # candump writes what is still queued in its sockets
+            self.rcs["candump"] = stop_process(procs["candump"][0], 10.0)
+        for f in self.logs:
             f.close()
-        for f in (truth_log, dump_log):
-            if f.exists():
-                shutil.move(str(f), str(out / f.name))
-        shutil.rmtree(scratch, ignore_errors=True)
-    truth_log = out / "run.lcm"
+        if self.scratch is not None:
+            for f in (self.scratch / "run.lcm", self.scratch / "candump.log"):
+                if f.exists():
+                    shutil.move(str(f), str(out / f.name))
+            shutil.rmtree(self.scratch, ignore_errors=True)
 
-    truth_msgs, _ = read_log(truth_log)
-    statuses = host.statuses
-    running = [s for s in statuses if s.state == 3]
-    rc = judge(args, out, summary, plan, duration, truth_msgs, statuses,
-               running[0].utime * 1e-6 if running else 0.0, final_state, wall0)
+    # -- the firmware's status ----------------------------------------------------
+    @property
+    def status(self):
+        return self.host.status if self.host else None
 
-    steps_per_s = (c_steps1 - c_steps0) / max(t_steps1 - t_steps0, 1e-9)
-    can = {"interfaces": ifaces, "upload": upload, "plan_duration_s": duration, "statuses": len(statuses),
-           "box_state_frames": host.box_frames, "lockstep_steps": c_steps1 - c_steps0,
-           "steps_per_s": steps_per_s, "wall_s_per_sim_s": 1.0 / (steps_per_s * PERIOD_S),
-           "fault_node": statuses[-1].fault_node if statuses else None,
-           "rx_errors": statuses[-1].rx_errors if statuses else None,
-           "can_tx_dropped": statuses[-1].can_tx_dropped if statuses else None,
-           "phases_wall_s": phases, "cpu_s": {**cpu, "host (python)": round(sum(os.times()[:2]), 2)}, "exit_codes": rcs, "vm": os.environ.get("EXEMPLAR_VCAN_VM") == "1"}
-    if not can["vm"] or os.environ.get("EXEMPLAR_CAN_DECODE") == "1":
-        can["decode"] = decode_candump(out)
-    result = json.loads((out / "result.json").read_text())
-    result["can"] = can
-    (out / "result.json").write_text(json.dumps(result, indent=2))
-    print(f"CAN: {can['lockstep_steps']} lockstep steps at {steps_per_s:.0f} steps/s "
-          f"({can['wall_s_per_sim_s']:.1f} s of wall time per simulated s); upload {upload['frames']} frames "
-          f"in {upload['seconds']:.1f} s; candump in {out / 'candump.log'}"
-          + (f" (decoded: {can['decode']['summary']})" if "decode" in can else
-             " (decode it on the host: python -m exemplar.can_decode)"))
-    return rc
+    def pump(self, seconds: float) -> None:
+        self.host.pump(seconds)
 
+    def wait(self, pred, what, timeout=None):
+        # on progress (the firmware's cycles), not on the sequence's wall-time expectation
+        return self.host.wait(pred, what)
 
-def bench(argv=None) -> int:
-    """`make bench`: one closed loop over CAN inside tests/vcan/run.sh (five buses), its lockstep
-    rate and wall time per simulated second, overall and while the plan runs."""
-    import argparse
+    def wait_status(self, pred, what, timeout=None):
+        return self.host.wait_status(pred, what)
 
-    from exemplar.run import ROOT
+    # -- commands and the plan ------------------------------------------------------
+    def command(self, name, timeout=None, **gains):
+        return self.host.command(name, self.args.timeout if timeout is None else timeout, **gains)
 
-    ap = argparse.ArgumentParser(prog="python -m exemplar.run_can", description=bench.__doc__.split("\n")[0])
-    ap.add_argument("--bench", action="store_true", required=True)
-    ap.add_argument("--target", default=str(ROOT / "data" / "targets" / "box-example.json"))
-    a = ap.parse_args(argv)
-    cpu = os.environ.get("EXEMPLAR_VCAN_CPU", "Nehalem")
-    with tempfile.TemporaryDirectory(prefix="run-can-bench-") as d:
-        t0 = time.monotonic()
-        r = subprocess.run([str(ROOT / "tests" / "vcan" / "run.sh"), "--buses", "5", "--rw", d, "--timeout", "600", "--",
-                            sys.executable, "-m", "exemplar.run", str(ROOT / "data" / "demonstration.json"), a.target,
-                            "--transport", "can", "--no-plots", "--lockstep-timeout", "10", "--out", f"{d}/run"],
-                           capture_output=True, text=True, timeout=700,
-                           env={**os.environ, "EXEMPLAR_VCAN_CPU": cpu, "EXEMPLAR_VCAN_TIMES": "1"})
-        wall = time.monotonic() - t0
-        p = pathlib.Path(d) / "run" / "result.json"
-        res = json.loads(p.read_text()) if p.exists() else None
-    if res is None or "can" not in res:
-        print(f"closed loop over CAN: NOT MEASURED (tests/vcan/run.sh exit {r.returncode}):\n{r.stdout[-2000:]}{r.stderr[-2000:]}")
-        return 1
-    c, ph = res["can"], res["can"]["phases_wall_s"]
-    where = f"QEMU/TCG VM, -cpu {cpu}" if c["vm"] else "network namespace"
-    plan_s = ph["done"] - ph["started"]
-    print(f"Closed loop over CAN ({where}; {pathlib.Path(a.target).stem}, {'SUCCESS' if res['success'] else 'FAILED'}): "
-          f"{c['lockstep_steps']} lockstep steps at {c['steps_per_s']:.0f} steps/s = {c['wall_s_per_sim_s']:.1f} s of "
-          f"wall time per simulated s; while the plan runs (contacts) {plan_s / c['plan_duration_s']:.1f} s per simulated s; "
-          f"whole run {wall:.0f} s; CPU s {c['cpu_s']}")
-    return 0
+    def upload(self, plan: bytes) -> dict:
+        host = self.host
+        host.bus.set_filters([{"can_id": host.st.frame_id, "can_mask": 0x7FF, "extended": False}])
+        up = host.upload(plan)
+        log(f"  {up['frames']} UPLOAD_DATA frames, {up['resends']} resends, {up['seconds']:.1f} s")
+        self.upload_stats = up
+        return up
 
+    def wait_approach(self, armed) -> None:
+        self.host.wait_status(lambda s: s.cycles >= armed.cycles + APPROACH_S / PERIOD_S + 2, "the approach")
 
-if __name__ == "__main__":
-    sys.exit(bench())
+    def fault_detail(self, status) -> str:
+        return f", fault_node {status.fault_node}"
+
+    # -- after the run ------------------------------------------------------------
+    def records(self):
+        from exemplar.run.judge import read_log
+
+        truth, _, timing = read_log(self.out / "run.lcm")
+        return truth, self.host.statuses, timing
+
+    def report(self, out, run: dict) -> None:
+        statuses, upload, ifaces = self.host.statuses, self.upload_stats, self.ifaces
+        (t_steps0, c_steps0), (t_steps1, c_steps1) = self.steps0, self.steps1
+        steps_per_s = (c_steps1 - c_steps0) / max(t_steps1 - t_steps0, 1e-9)
+        can = {"interfaces": ifaces, "upload": upload, "plan_duration_s": run["duration"], "statuses": len(statuses),
+               "box_state_frames": self.host.box_frames, "lockstep_steps": c_steps1 - c_steps0,
+               "steps_per_s": steps_per_s, "wall_s_per_sim_s": 1.0 / (steps_per_s * PERIOD_S),
+               "fault_node": statuses[-1].fault_node if statuses else None,
+               "rx_errors": statuses[-1].rx_errors if statuses else None,
+               "can_tx_dropped": statuses[-1].can_tx_dropped if statuses else None,
+               "phases_wall_s": self.phases, "cpu_s": {**self.cpu, "host (python)": round(sum(os.times()[:2]), 2)},
+               "exit_codes": self.rcs, "vm": os.environ.get("EXEMPLAR_VCAN_VM") == "1"}
+        if not can["vm"] or os.environ.get("EXEMPLAR_CAN_DECODE") == "1":
+            can["decode"] = decode_candump(out)
+        result = json.loads((out / "result.json").read_text())
+        result["can"] = can
+        (out / "result.json").write_text(json.dumps(result, indent=2))
+        print(f"CAN: {can['lockstep_steps']} lockstep steps at {steps_per_s:.0f} steps/s "
+              f"({can['wall_s_per_sim_s']:.1f} s of wall time per simulated s); upload {upload['frames']} frames "
+              f"in {upload['seconds']:.1f} s; candump in {out / 'candump.log'}"
+              + (f" (decoded: {can['decode']['summary']})" if "decode" in can else
+                 " (decode it on the host: python -m exemplar.canbus.decode)"))

@@ -15,10 +15,10 @@ firmware got (next_offset), and it goes on from there. Then stop-and-wait: each 
 acknowledged; RESEND moves back to next_offset (a lost chunk); no answer within `timeout`
 resends the same chunk, up to `retries` times.
 
-Command line (inside a namespace: `python -m exemplar.netns -- python -m exemplar.fw_upload ...`):
-    python -m exemplar.fw_upload [--url URL] upload PLAN.bin [--load]
-    python -m exemplar.fw_upload [--url URL] {load,arm,start,abort,reset,status}
-    python -m exemplar.fw_upload [--url URL] gains [--box-kp X] [--box-kd X] [--joint-scale X]
+Command line (inside a namespace: `python -m exemplar.procs.netns -- python -m exemplar.run.fw_upload ...`):
+    python -m exemplar.run.fw_upload [--url URL] upload PLAN.bin [--load]
+    python -m exemplar.run.fw_upload [--url URL] {load,arm,start,abort,reset,status}
+    python -m exemplar.run.fw_upload [--url URL] gains [--box-kp X] [--box-kd X] [--joint-scale X]
 """
 from __future__ import annotations
 
@@ -32,7 +32,9 @@ import sys
 import tempfile
 import time
 
-from exemplar.plan_table import Reason
+from exemplar.formats.fw_codes import Cmd, Fault, Mode, Refuse, State, Upload
+from exemplar.formats.plan_table import Reason
+from exemplar.procs.process import stop_process
 
 CH_COMMAND = "EXEMPLAR_FW_COMMAND"
 CH_STATUS = "EXEMPLAR_FW_STATUS"
@@ -43,17 +45,16 @@ CH_JOINT_COMMAND = "EXEMPLAR_JOINT_COMMAND"
 CH_BOX_STATE = "EXEMPLAR_BOX_STATE"
 CH_TELEMETRY = "EXEMPLAR_TELEMETRY"
 
-# The firmware's codes (firmware/core/include/exemplar_fw/fw_codes.h, firmware/README.md).
-STATES = {0: "IDLE", 1: "LOADED", 2: "ARMED", 3: "RUNNING", 4: "DONE", 5: "FAULT"}
+# The firmware's codes, by the names its callers have always used, derived from
+# exemplar.formats.fw_codes (generated from fw_codes.h at build time: never copied here).
+STATES = {s.value: s.name for s in State}
 STATE_IDS = {v: k for k, v in STATES.items()}
-FAULTS = {1 << 0: "joint_stale", 1 << 1: "box_stale", 1 << 2: "torque_limit", 1 << 3: "position_limit",
-          1 << 4: "velocity_limit", 1 << 5: "non_finite", 1 << 6: "aborted"}
+FAULTS = {f.value: f.name.lower() for f in Fault}
 FAULT_BITS = {v: k for k, v in FAULTS.items()}
-REFUSALS = {101: "unknown_command", 102: "wrong_state", 103: "no_upload", 104: "upload_incomplete",
-            105: "no_joint_state", 106: "outside_limits", 107: "approach", 108: "no_box_state", 109: "bad_gains"}
-COMMANDS = {"load": 1, "arm": 2, "start": 3, "abort": 4, "reset": 5, "set_gains": 6}
-ACK_OK, ACK_RESEND, ACK_COMPLETE, ACK_REFUSED = 0, 1, 2, 3
-MODES = {0: "LIMP", 1: "TORQUE", 2: "SAFE"}
+REFUSALS = {r.value: r.name.lower() for r in Refuse if r != Refuse.NONE}
+COMMANDS = {c.name.lower(): c.value for c in Cmd}
+ACK_OK, ACK_RESEND, ACK_COMPLETE, ACK_REFUSED = Upload.OK, Upload.RESEND, Upload.COMPLETE, Upload.REFUSED
+MODES = {m.value: m.name for m in Mode}
 
 
 def reason_name(code: int) -> str:
@@ -271,14 +272,7 @@ class FirmwareProcess:
         return self.proc.poll() is None
 
     def stop(self, timeout: float = 5.0) -> int:
-        if self.proc.poll() is None:
-            self.proc.terminate()
-            try:
-                self.proc.wait(timeout=timeout)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
-        return self.proc.returncode
+        return stop_process(self.proc, timeout)
 
     def close(self):
         self.stop()
@@ -289,7 +283,7 @@ class FirmwareProcess:
 def main(argv=None) -> int:
     import lcm
 
-    ap = argparse.ArgumentParser(prog="python -m exemplar.fw_upload", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m exemplar.run.fw_upload", description=__doc__.split("\n\n")[0])
     ap.add_argument("--url", default=None, help="LCM URL (default: LCM's)")
     ap.add_argument("--timeout", type=float, default=2.0)
     sub = ap.add_subparsers(dest="cmd", required=True)

@@ -17,6 +17,8 @@ import pathlib
 
 import numpy as np
 
+from exemplar.formats.geometry import quat_to_matrix
+
 CH_BOX = "EXEMPLAR_BOX_STATE"
 
 
@@ -36,13 +38,6 @@ class BoxObserver:
             self.samples.append(m)
 
 
-def quat_matrix(q):
-    w, x, y, z = q
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
-
-
 def measured_scene(scene: dict, samples) -> tuple[dict, dict]:
     """The scene with its pivot and tumble plane where the samples put the box
     (at rest: its body x axis is the tumble plane's x). Returns (scene, offsets)
@@ -53,7 +48,7 @@ def measured_scene(scene: dict, samples) -> tuple[dict, dict]:
     up = np.array(scene["up"], float)
     up /= np.linalg.norm(up)
     p = np.mean([m.position for m in samples], axis=0)
-    x = np.mean([quat_matrix(m.quaternion)[:, 0] for m in samples], axis=0)
+    x = np.mean([quat_to_matrix(m.quaternion)[:, 0] for m in samples], axis=0)
     x -= x.dot(up) * up
     x /= np.linalg.norm(x)
     x0 = np.array(scene["plane_x"], float)

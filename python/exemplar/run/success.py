@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from exemplar.formats.geometry import quat_to_matrix  # noqa: F401 (also this module's name for it)
+
 
 @dataclass
 class Limits:
@@ -62,16 +64,6 @@ class Verdict:
 
     def report(self) -> str:
         return "\n".join(c.line() for c in self.checks)
-
-
-def quat_to_matrix(q):
-    """(w, x, y, z) unit quaternions, shape (n, 4) -> rotation matrices (n, 3, 3)."""
-    w, x, y, z = (q[:, i] for i in range(4))
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-    ], -2)
 
 
 def truth_arrays(msgs) -> dict:

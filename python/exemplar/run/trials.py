@@ -1,7 +1,7 @@
 """Seeded robustness trials of the closed loop (issue 6): one demonstration,
 one target, N perturbed simulator scenarios, each run by exemplar.run.
 
-    python -m exemplar.trials DEMO TARGET --family offset [--trials 10] [--need 9] [--jobs 2] [--out DIR]
+    python -m exemplar.run.trials DEMO TARGET --family offset [--trials 10] [--need 9] [--jobs 2] [--out DIR]
 
 Families (the issue's three, each on its own):
   offset    the box up to 2 cm off its expected place along and across the
@@ -27,7 +27,8 @@ import time
 
 import numpy as np
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+from exemplar.paths import ROOT
+
 FAMILIES = ("offset", "vision", "friction")
 
 
@@ -70,7 +71,7 @@ def run_trial(demo, target, scen_path: pathlib.Path, out: pathlib.Path, timeout:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m exemplar.trials", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m exemplar.run.trials", description=__doc__.split("\n\n")[0])
     ap.add_argument("demo")
     ap.add_argument("target")
     ap.add_argument("--family", required=True, choices=FAMILIES)

@@ -1,0 +1,123 @@
+"""The verdict of a closed-loop run: from the simulator's truth and the
+firmware's statuses, exemplar.run.success's checks, run.npz, the plots, result.json
+and the report lines; exit 0 on success, 1 on failure."""
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from exemplar.formats.fw_codes import State
+from exemplar.run.link import log
+
+
+def loop_timing(statuses) -> dict:
+    """The firmware's loop timing from its fw_status_t (every 100 ms: the
+    interval's mean period and worst period error; overruns over the run)."""
+    if not statuses:
+        return {"cycles": 0, "overruns": 0, "period_max_error_us_median": float("nan"),
+                "period_max_error_us_max": float("nan"), "period_mean_us_median": float("nan")}
+    errs = np.array([s.period_max_error_us for s in statuses if s.period_mean_us > 0] or [np.nan], float)
+    means = np.array([s.period_mean_us for s in statuses if s.period_mean_us > 0] or [np.nan], float)
+    return {"cycles": int(statuses[-1].cycles), "overruns": int(statuses[-1].overruns),
+            "period_max_error_us_median": float(np.median(errs)), "period_max_error_us_max": float(np.max(errs)),
+            "period_mean_us_median": float(np.median(means))}
+
+
+def read_log(path: pathlib.Path):
+    import lcm
+    from exemplar_lcm.exemplar import fw_status_t, sim_timing_t, sim_truth_t
+
+    truth, status, timing = [], [], None
+    for ev in lcm.EventLog(str(path), "r"):
+        if ev.channel == "EXEMPLAR_SIM_TRUTH":
+            truth.append(sim_truth_t.decode(ev.data))
+        elif ev.channel == "EXEMPLAR_FW_STATUS":
+            status.append(fw_status_t.decode(ev.data))
+        elif ev.channel == "EXEMPLAR_SIM_TIMING":
+            timing = sim_timing_t.decode(ev.data)
+    truth.sort(key=lambda m: m.utime)
+    return truth, status, timing
+
+
+def sim_timing(m) -> dict:
+    """A sim_timing_t (the simulator's own count of its run) as result.json's timing["sim"]."""
+    return {"lockstep": bool(m.lockstep), "steps": int(m.steps), "commanded_steps": int(m.commanded_steps),
+            "simulated_s": m.sim_utime * 1e-6, "wall_s": float(m.wall_seconds),
+            "steps_per_s": m.steps / m.wall_seconds if m.wall_seconds > 0 else 0.0,
+            "limp_episodes": int(m.limp_episodes), "stale_commands": int(m.stale_commands),
+            "bad_commands": int(m.bad_commands), "rx_errors": int(m.rx_errors),
+            "late_steps": int(m.late_steps), "max_lateness_ms": m.max_lateness_us * 1e-3}
+
+
+def judge(args, out: pathlib.Path, summary, plan, duration, truth_msgs, statuses, t_start_fallback, final_state,
+          wall0, timing_msg=None) -> int:
+    """The verdict from the truth (out/run.lcm's sim_truth_t) and the firmware's statuses (objects with
+    state, fault_bits, utime in simulated us, plan_time in s): run.npz, plots, result.json, the report;
+    0 on success, 1 on failure. t_start_fallback (s) if no status saw RUNNING; timing_msg: the
+    simulator's sim_timing_t, if it came."""
+    from exemplar.run import success
+
+    truth = success.truth_arrays(truth_msgs)
+    running = [s for s in statuses if s.state == State.RUNNING]
+    t_start = (min(s.utime - s.plan_time * 1e6 for s in running) * 1e-6) if running else t_start_fallback
+    tumble = float(json.loads((out / "plan" / "regions.json").read_text())["target"]["tumble_angle"])
+    demo = json.loads(pathlib.Path(args.demo).read_text())
+    hands = [0 if c["hand"] == "right" else 1 for c in demo["contacts"]]
+    active = [tuple(c["active"]) for c in demo["contacts"]]
+    t0_demo = demo["trajectory"]["t"][0]
+    active = [(a - t0_demo, b - t0_demo) for a, b in active]
+    force_plan = np.stack([np.linalg.norm(plan["hand_force"][:, 3 * h:3 * h + 3], axis=1) for h in range(2)], 1)
+    verdict = success.evaluate(
+        truth, t_start=t_start, t_end=t_start + duration, tumble_angle=tumble, active=active, hands=hands,
+        planned_force_peak=float(force_plan.sum(axis=1).max()), beta=args.beta,
+        effort=np.array(plan.effort[:plan.joint_count]), fault_bits=np.array([s.fault_bits for s in statuses]))
+
+    np.savez(out / "run.npz", t_plan=plan.t, theta_plan=plan["box_theta"], force_plan=force_plan,
+             t=truth["t"], theta=truth["theta"], force=np.linalg.norm(truth["hand_force"], axis=2),
+             t_start=t_start, tumble_angle=tumble, title=np.array(f"{pathlib.Path(args.target).stem}: planned vs measured"))
+    if args.plots:
+        log("drawing the plan's report (regions, Fig 3 forces, joints), planned vs measured and the filmstrip")
+        for module, doc, png in (("regions", "regions", "regions"), ("forces", "forces", "fig3-forces"),
+                                 ("joints", "joints", "joints")):
+            subprocess.run([sys.executable, "-m", f"exemplar.plots.{module}", str(out / "plan" / f"{doc}.json"),
+                            str(out / "plan" / f"{png}.png")], capture_output=True)
+        subprocess.run([sys.executable, "-m", "exemplar.plots.run", str(out / "run.npz"), str(out / "planned-vs-measured.png")])
+        try:
+            # the frames from just before START to 1 s after the plan, like the paper's Fig 10
+            subprocess.run([sys.executable, "-m", "exemplar.plots.filmstrip", str(out / "run.lcm"), str(out / "filmstrip.png"),
+                            "--start", f"{t_start - 0.2:.3f}", "--end", f"{t_start + duration + 1.0:.3f}"], timeout=120)
+        except (subprocess.TimeoutExpired, FileNotFoundError):
+            pass
+
+    wall = time.monotonic() - wall0
+    measured_peak = float(np.linalg.norm(truth["hand_force"], axis=2).max())
+    timing = loop_timing(statuses)
+    if timing_msg is not None:
+        timing["sim"] = sim_timing(timing_msg)
+        if not timing_msg.lockstep:  # real time: how late its 1 kHz steps started
+            timing["sim_late_steps"] = int(timing_msg.late_steps)
+            timing["sim_max_lateness_ms"] = round(timing_msg.max_lateness_us * 1e-3, 3)
+    result = {"success": verdict.ok, "final_state": final_state, "wall_time_s": wall, "timing": timing,
+              "plan": {"contacts": summary["contacts"], "psi": summary["psi"], "phi": summary["phi"],
+                       "peak_planned_force": float(force_plan.max())},
+              "measured": {"peak_hand_force": measured_peak, "final_theta_deg": math.degrees(truth["theta"][-1])},
+              **verdict.as_dict()}
+    (out / "result.json").write_text(json.dumps(result, indent=2))
+    print(f"plan: feasible; contacts " + ", ".join(f"{c['name']} edge {c['edge']} u={c['u']:.3f}" for c in summary["contacts"]))
+    print(f"peak hand force: planned {force_plan.max():.1f} N, measured {measured_peak:.1f} N")
+    print(verdict.report())
+    if args.realtime:
+        print(f"firmware 1 kHz timer: {timing['cycles']} cycles, {timing['overruns']} deadline misses, period error "
+              f"per 100 ms: median of maxima {timing['period_max_error_us_median']:.0f} us, worst "
+              f"{timing['period_max_error_us_max']:.0f} us"
+              + (f"; simulator: {timing['sim_late_steps']} steps > 1 ms late, worst {timing['sim_max_lateness_ms']:.1f} ms"
+                 if "sim_late_steps" in timing else ""))
+    print(f"firmware final state {final_state}; wall time {wall:.1f} s; outputs in {out}")
+    print("SUCCESS" if verdict.ok else "FAILED")
+    return 0 if verdict.ok else 1

@@ -1,0 +1,124 @@
+"""The closed loop's LCM bridge (exemplar.run.link): inside a private network
+namespace (LCM multicast on loopback only, exemplar.procs.netns), lcm-logger
+records every channel into OUT/run.lcm; exemplar-fw (lockstep, or its own 1 kHz
+timer with --realtime) gets the plan over LCM chunks (exemplar.run.fw_upload);
+exemplar-sim starts at the plan's first posture; this process is the host on
+LCM: fw_command_t out, fw_status_t, plan_ack_t, box_state_t and the
+simulator's final sim_timing_t in.
+
+Outputs: OUT/run.lcm, OUT/sim.log (the simulator's stderr), OUT/exemplar-fw-*.log.
+"""
+from __future__ import annotations
+
+import subprocess
+
+from exemplar.paths import BIN
+from exemplar.procs.process import stop_processes
+from exemplar.run.link import Link, Refused, RunError
+
+CH_SIM_TIMING = "EXEMPLAR_SIM_TIMING"
+
+
+class LcmLink(Link):
+    name = "LCM"
+    box_wait_what = "valid box_state_t samples from the vision node"
+    box_samples_noun = "samples"
+    retry_pause = 0.05
+    start_timeout = 1.0
+
+    def __init__(self, args, out, wall0=None):
+        super().__init__(args, out, wall0)
+        self.ns = self.fw = self.fw_link = self.observer = self.logger = self.sim = None
+        self.sim_timing = None
+
+    # -- the parts ----------------------------------------------------------------
+    def start(self, first_posture) -> None:
+        from exemplar.procs.netns import LCM_URL, NetNamespace, lcm_tool
+        from exemplar.run.fw_upload import FirmwareLink, FirmwareProcess
+        from exemplar.run.perceive import BoxObserver
+
+        args, out = self.args, self.out
+        self.ns = ns = NetNamespace()
+        self.logger = ns.popen([lcm_tool("lcm-logger"), "--lcm-url", LCM_URL, "-f", str(out / "run.lcm")],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        # Lockstep waits long for the other side: a 100 ms stall of a process on
+        # this shared machine made the simulator go limp mid-tumble in a trial.
+        fw_args = ["--transport", "lcm", "--lcm-url", LCM_URL, "--quiet"] + \
+            ([] if args.realtime else ["--lockstep", "--lockstep-timeout", str(args.lockstep_timeout)])
+        self.fw = FirmwareProcess(BIN / "exemplar-fw", fw_args + list(args.fw_arg or ()), ns=ns, log_dir=out)
+        lc = ns.lcm()
+        with ns.entered():
+            self.fw_link = FirmwareLink(lc)
+            self.observer = BoxObserver(lc)
+            lc.subscribe(CH_SIM_TIMING, self._on_sim_timing)
+        self.box_samples = self.observer.samples
+        self.fw_link.wait_alive(timeout=5)
+        sim_args = [str(BIN / "exemplar-sim"), "--lcm-url", LCM_URL, "--plan", str(first_posture),
+                    "--target", str(args.target), "--brakes"] + \
+            (["--fifo"] if args.realtime else
+             ["--lockstep", "--command-timeout-ms", str(int(args.lockstep_timeout * 1000))])
+        if args.scenario:
+            sim_args += ["--scenario", str(args.scenario)]
+        sim_args += list(args.sim_arg or ())
+        with open(out / "sim.log", "w") as simlog:
+            self.sim = ns.popen(sim_args, stdout=simlog, stderr=subprocess.STDOUT)
+        self.fw_link.wait_status(lambda s: s.joint_state_step >= 0, timeout=5,
+                                 what="the first joint state reaching the firmware")
+
+    def _on_sim_timing(self, channel, data):
+        from exemplar_lcm.exemplar import sim_timing_t
+
+        self.sim_timing = sim_timing_t.decode(data)
+
+    def stop(self) -> None:
+        # The simulator and the logger together (the log ends where the run did), then the
+        # simulator's sim_timing_t, published as it exits, on this process's own subscription.
+        stop_processes([p for p in (self.sim, self.logger) if p is not None])
+        if self.sim is not None and self.fw_link is not None:
+            try:
+                self.fw_link.wait(lambda: self.sim_timing, 1.0, "the simulator's sim_timing_t")
+            except TimeoutError:
+                pass  # killed, or too old to publish it: the result has no timing["sim"]
+        if self.fw is not None:
+            self.fw.stop()
+        if self.ns is not None:
+            self.ns.close()
+
+    # -- the firmware's status ----------------------------------------------------
+    @property
+    def status(self):
+        return self.fw_link.status if self.fw_link else None
+
+    def pump(self, seconds: float) -> None:
+        self.fw_link.pump(seconds)
+
+    def wait(self, pred, what, timeout=None):
+        return self.fw_link.wait(pred, self.args.timeout if timeout is None else timeout, what)
+
+    def wait_status(self, pred, what, timeout=None):
+        return self.fw_link.wait_status(pred, self.args.timeout if timeout is None else timeout, what)
+
+    # -- commands and the plan ------------------------------------------------------
+    def command(self, name, timeout=None, **gains):
+        from exemplar.run.fw_upload import CommandRefused
+
+        s = self.fw_link.command(name, timeout=2.0 if timeout is None else timeout, check=False, **gains)
+        if s.last_refusal != 0:
+            raise Refused(name.upper(), s, str(CommandRefused(name, s)))
+        return s
+
+    def upload(self, plan: bytes) -> dict:
+        from exemplar.run.fw_upload import PlanRefused
+
+        try:
+            ack = self.fw_link.upload(plan)
+        except PlanRefused as e:
+            raise RunError(2, f"the firmware refused the plan over LCM: {e}")
+        return {"bytes": len(plan), "resumed_from": self.fw_link.resumed_from, "next_offset": ack.next_offset}
+
+    # -- after the run ------------------------------------------------------------
+    def records(self):
+        from exemplar.run.judge import read_log
+
+        truth, statuses, logged_timing = read_log(self.out / "run.lcm")
+        return truth, statuses, self.sim_timing or logged_timing

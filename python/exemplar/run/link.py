@@ -1,0 +1,130 @@
+"""The closed loop's link to the firmware and the simulator: what the one
+sequence (exemplar.run.sequence) needs from a transport, Cheetah-Software style
+(one runner, two bridges): LcmLink (exemplar.run.lcm_link: the processes in a
+private network namespace, LCM multicast, lcm-logger) and CanLink
+(exemplar.run.can_link: SocketCAN buses, python-can, candump, QEMU aware).
+
+A link owns its processes: start() brings them up and returns once the
+firmware has taken a first joint state; stop() ends every one of them, whatever
+happened. In between the sequence sends commands and the plan, and waits on the
+firmware's status (objects shaped like fw_status_t: state, fault_bits,
+last_refusal, last_command_sequence, cycles, utime in simulated us, plan_time
+in s, ...). Failures are RunError with the run's exit status: Refused (a
+command the firmware refused, .reason its refusal code), a timeout
+(TimeoutError: a part that did not answer, exit 3, its message naming what was
+awaited).
+"""
+from __future__ import annotations
+
+import abc
+import sys
+import time
+
+
+def log(msg: str) -> None:
+    print(f"[{time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
+
+
+class RunError(RuntimeError):
+    """The run stops; .code is its exit status (1 ran and failed, 2 no plan / bad input, 3 no answer)."""
+
+    def __init__(self, code: int, msg: str):
+        super().__init__(msg)
+        self.code = code
+
+
+class NoAnswer(RunError, TimeoutError):
+    """A part did not answer in time (exit 3); the message names what was awaited."""
+
+    def __init__(self, msg: str):
+        super().__init__(3, msg)
+
+
+class Refused(RunError):
+    """A command the firmware refused (exit 1 unless the sequence decides otherwise)."""
+
+    def __init__(self, command: str, status, message: str):
+        super().__init__(1, message)
+        self.command, self.status, self.reason = command, status, status.last_refusal
+
+
+class Link(abc.ABC):
+    """The firmware and the simulator as the sequence sees them."""
+
+    name = "?"                    # "LCM", "CAN": in the log lines ("uploading the plan ... over LCM")
+    box_wait_what = "valid box states from the vision node"
+    box_seen_where = ""           # " on CAN": where "box seen" was seen
+    box_samples_noun = "samples"
+    retry_pause = 0.05            # s between START tries during the approach
+    start_timeout = 1.0           # s for the answer to START (then it is sent again)
+
+    def __init__(self, args, out, wall0: float | None = None):
+        self.args, self.out = args, out
+        self.wall0 = time.monotonic() if wall0 is None else wall0
+        self.phases: dict[str, float] = {}
+        self.box_samples: list = []
+
+    # -- the sequence's milestones (wall s since the run began) ---------------------
+    def mark(self, phase: str) -> None:
+        self.phases[phase] = round(time.monotonic() - self.wall0, 2)
+
+    # -- before anything starts ---------------------------------------------------
+    def check(self) -> None:
+        """RunError(2) if this link cannot run with these arguments here (called before planning)."""
+
+    # -- the parts ----------------------------------------------------------------
+    @abc.abstractmethod
+    def start(self, first_posture) -> None:
+        """Starts every part (the simulator at the plan file first_posture's q[0]); returns when the
+        firmware has taken its first joint state."""
+
+    @abc.abstractmethod
+    def stop(self) -> None:
+        """Stops every part that was started (safe to call after a failed start)."""
+
+    # -- the firmware's status ----------------------------------------------------
+    @property
+    @abc.abstractmethod
+    def status(self):
+        """The latest status (None before the first)."""
+
+    @abc.abstractmethod
+    def pump(self, seconds: float) -> None:
+        """Takes in what arrives within `seconds`."""
+
+    @abc.abstractmethod
+    def wait(self, pred, what: str, timeout: float | None = None):
+        """Until pred() holds; TimeoutError naming `what` if a part stops answering. `timeout` (wall
+        s) is the sequence's expectation; a link that measures progress instead (CAN, under QEMU)
+        may wait as long as the firmware's cycles advance."""
+
+    @abc.abstractmethod
+    def wait_status(self, pred, what: str, timeout: float | None = None):
+        """Until a status received from now on satisfies pred; returns the latest status."""
+
+    # -- commands and the plan ------------------------------------------------------
+    @abc.abstractmethod
+    def command(self, name: str, timeout: float | None = None, **gains):
+        """Sends command `name` (load, arm, start, abort, reset, set_gains with box_kp, box_kd,
+        joint_gain_scale); returns the status answering it, raises Refused or TimeoutError."""
+
+    @abc.abstractmethod
+    def upload(self, plan: bytes) -> dict:
+        """Uploads the plan table; RunError(2) if refused, TimeoutError/RunError(3) without an answer."""
+
+    def wait_approach(self, armed) -> None:
+        """After ARM (`armed`: the status answering it): wait until START may be accepted, if this
+        link can tell; the sequence retries START while the firmware refuses it with APPROACH."""
+
+    # -- after the run ------------------------------------------------------------
+    @abc.abstractmethod
+    def records(self):
+        """(sim_truth_t messages sorted by time, the firmware's statuses, the simulator's
+        sim_timing_t or None) of the run, once stopped."""
+
+    def fault_detail(self, status) -> str:
+        """More about a FAULT status for the log line (", fault_node 9")."""
+        return ""
+
+    def report(self, out, run: dict) -> None:
+        """Link-specific results once judged (CAN: result.json's "can" section and its line)."""
