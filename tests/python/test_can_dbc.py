@@ -1,12 +1,12 @@
 """Everything that must agree with can/exemplar.dbc: the generated C (through
 build/bin/exemplar-can-roundtrip) against cantools' Python encoding, the id rule
 and node layout, the robot model, the quantisation claims, the generated doc."""
+import dataclasses
 import math
 import pathlib
 import random
 import re
 import subprocess
-import xml.etree.ElementTree as ET
 
 import pytest
 
@@ -27,13 +27,10 @@ def lay():
 
 @pytest.fixture(scope="module")
 def urdf_joints():
-    tree = ET.parse(URDF)
-    out = []
-    for j in tree.getroot().iter("joint"):
-        if j.get("type") in ("revolute", "continuous", "prismatic"):
-            lim = j.find("limit")
-            out.append((j.get("name"), {k: float(lim.get(k)) for k in ("lower", "upper", "velocity", "effort")}))
-    return out
+    from exemplar.formats.urdf import Robot  # the one Python reader of the URDF
+
+    robot = Robot(URDF)
+    return [(name, dataclasses.asdict(robot.limits[name])) for name in robot.actuated]
 
 
 def raw_range(sig):

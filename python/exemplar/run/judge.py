@@ -12,6 +12,7 @@ import time
 
 import numpy as np
 
+from exemplar.formats import demonstration
 from exemplar.formats.fw_codes import State
 from exemplar.run.link import log
 
@@ -67,11 +68,9 @@ def judge(args, out: pathlib.Path, summary, plan, duration, truth_msgs, statuses
     running = [s for s in statuses if s.state == State.RUNNING]
     t_start = (min(s.utime - s.plan_time * 1e6 for s in running) * 1e-6) if running else t_start_fallback
     tumble = float(json.loads((out / "plan" / "regions.json").read_text())["target"]["tumble_angle"])
-    demo = json.loads(pathlib.Path(args.demo).read_text())
-    hands = [0 if c["hand"] == "right" else 1 for c in demo["contacts"]]
-    active = [tuple(c["active"]) for c in demo["contacts"]]
-    t0_demo = demo["trajectory"]["t"][0]
-    active = [(a - t0_demo, b - t0_demo) for a, b in active]
+    contacts = demonstration.contacts(demonstration.read(args.demo))
+    hands = [c.hand for c in contacts]
+    active = [c.active for c in contacts]
     force_plan = np.stack([np.linalg.norm(plan["hand_force"][:, 3 * h:3 * h + 3], axis=1) for h in range(2)], 1)
     verdict = success.evaluate(
         truth, t_start=t_start, t_end=t_start + duration, tumble_angle=tumble, active=active, hands=hands,

@@ -10,6 +10,7 @@ import subprocess
 
 import numpy as np
 
+from exemplar.formats import demonstration
 from exemplar.paths import BIN
 from exemplar.run.link import RunError, log
 
@@ -36,10 +37,8 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float = 0.03
     make_plan(args.demo, args.target, out, plan_args + ["--scene", str(args.scene), "--no-plots"], name="nominal")
     summary = json.loads((out / "nominal" / "summary.json").read_text())
     vertices = np.array(json.loads((out / "nominal" / "regions.json").read_text())["target"]["vertices"], float)
-    demo = json.loads(pathlib.Path(args.demo).read_text())
     scene = json.loads(pathlib.Path(args.scene).read_text())
-    t0 = demo["trajectory"]["t"][0]
-    starting = {c["name"] for c in demo["contacts"] if c["active"][0] <= t0}
+    starting = {c.name for c in demonstration.contacts(demonstration.read(args.demo)) if c.active_at_start}
     push = np.zeros(2)
     for c in summary["contacts"]:
         if c["name"] in starting:
