@@ -120,6 +120,7 @@ def test_vision_stopping_makes_the_firmware_hold(repo_root, tmp_path):
 def test_a_corrupt_plan_upload_is_never_armed(repo_root, tmp_path, ns):
     """The real firmware and simulator and lcm-logger; one byte of the plan flipped in flight."""
     from exemplar.procs.netns import LCM_URL, lcm_tool
+    from exemplar.procs.process import stop_processes
 
     out = tmp_path / "corrupt"
     out.mkdir()
@@ -148,10 +149,7 @@ def test_a_corrupt_plan_upload_is_never_armed(repo_root, tmp_path, ns):
         assert load.state != STATE_IDS["LOADED"] and arm.state not in (STATE_IDS["ARMED"], STATE_IDS["RUNNING"])
         sim.wait(timeout=60)
     finally:
-        for p in (sim, logger):
-            if p.poll() is None:
-                p.terminate()
-        logger.wait(timeout=5)
+        stop_processes([sim, logger])
         fw.stop()
     log = read_log(out / "run.lcm")
     assert log["EXEMPLAR_JOINT_COMMAND"], "the loop ran"

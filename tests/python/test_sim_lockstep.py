@@ -29,6 +29,7 @@ SIM = ROOT / "build" / "bin" / "exemplar-sim"
 PLANNER = ROOT / "build" / "bin" / "exemplar-plan"
 sys.path.insert(0, str(ROOT / "tools"))
 from exemplar.procs.netns import LCM_URL as URL, NetNamespace  # noqa: E402
+from exemplar.procs.process import stop_process  # noqa: E402
 
 # ----------------------------------------------------------------------------- the peer
 
@@ -123,8 +124,7 @@ def finish(sim, timeout=10):
     try:
         return sim.wait(timeout=timeout)
     except subprocess.TimeoutExpired:
-        sim.terminate()
-        sim.wait(timeout=5)
+        stop_process(sim)
         return "timeout"
 
 
