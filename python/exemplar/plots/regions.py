@@ -19,7 +19,6 @@ On bad input it prints one line on stderr and exits with status 1.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 
