@@ -56,8 +56,9 @@ class Peer:
 
     def __init__(self, ns, answer_until=None, silent_from=None, silent_for=0.0):
         import lcm
-        from exemplar_lcm.exemplar import box_state_t, joint_command_t, joint_state_t, sim_status_t
+        from exemplar_lcm.exemplar import box_state_t, joint_command_t, joint_state_t, sim_status_t, sim_timing_t
         self.types = (joint_state_t, joint_command_t, box_state_t, sim_status_t)
+        self.timing = None  # the simulator's sim_timing_t, published once as it stops
         self.truth, self.boxes, self.commands, self.states, self.statuses = {}, [], {}, [], []
         self.q_hold = None
         self.sequence = 0
@@ -69,6 +70,7 @@ class Peer:
             self.lc.subscribe("EXEMPLAR_SIM_TRUTH", self.on_truth)
             self.lc.subscribe("EXEMPLAR_BOX_STATE", lambda ch, data: self.boxes.append(data))
             self.lc.subscribe("EXEMPLAR_SIM_STATUS", self.on_status)
+            self.lc.subscribe("EXEMPLAR_SIM_TIMING", lambda ch, data: setattr(self, "timing", sim_timing_t.decode(data)))
             self.lc.fileno()
 
     def on_truth(self, channel, data):
@@ -155,8 +157,9 @@ def scenario_lockstep(ns, args):
     peer.spin(60, until=lambda: steps in peer.truth)
     wall = time.monotonic() - t0
     rc = finish(sim)
+    peer.spin(2.0, until=lambda: peer.timing is not None)
     return {
-        "rc": rc, "wall": wall, "truth_steps": sorted(peer.truth),
+        "rc": rc, "wall": wall, "truth_steps": sorted(peer.truth), "timing": peer.timing,
         "truth": digest(peer.truth[k] for k in sorted(peer.truth)),
         "boxes": digest(peer.boxes), "n_boxes": len(peer.boxes),
         "commands": digest(peer.commands[k] for k in sorted(peer.commands)),
@@ -196,8 +199,9 @@ def scenario_real_time(ns, args):
     peer = Peer(ns)
     peer.spin(30, until=lambda: sim.poll() is not None)
     rc = finish(sim)
+    peer.spin(2.0, until=lambda: peer.timing is not None)
     running = [s for s in peer.states if s[1] > 0]
-    return {"rc": rc, "stderr": stderr.read_text(), "first": running[0][1] if running else None,
+    return {"rc": rc, "stderr": stderr.read_text(), "timing": peer.timing, "first": running[0][1] if running else None,
             "last": running[-1][1] if running else None,
             "span": running[-1][0] - running[0][0] if len(running) > 1 else 0}
 
@@ -252,6 +256,10 @@ def test_lockstep_is_bit_identical_for_the_same_scenario_and_commands(plan_file,
     assert a["truth"] == b["truth"]
     assert a["boxes"] == b["boxes"]
     assert a["log"] == b["log"] and a["log"] is not None
+    for r in (a, b):  # the simulator's own count, as a message (sim_timing_t), not only on stderr
+        t = r["timing"]
+        assert t is not None and t.lockstep and t.steps == 800 and t.sim_utime == 800_000 and t.late_steps == 0
+        assert t.commanded_steps == 800 and t.wall_seconds > 0 and f"done: {t.steps} steps" in r["stderr"]
 
 
 def test_start_order_does_not_matter(plan_file, pushed_scenario, tmp_path):
@@ -292,3 +300,6 @@ def test_real_time_mode_steps_at_one_kilohertz(plan_file, tmp_path):
     assert "running (real time, 1 kHz)" in r["stderr"]
     rate = (r["last"] - r["first"]) / r["span"]
     assert 900 < rate < 1100, f"{rate:.0f} steps/s of wall clock"
+    t = r["timing"]
+    assert t is not None and not t.lockstep and t.steps == 600 and t.max_lateness_us >= 0
+    assert f"real time: {t.late_steps} steps more than 1 ms late, the latest {t.max_lateness_us * 1e-3:.3f} ms" in r["stderr"]
