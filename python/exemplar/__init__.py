@@ -1,1 +1,4 @@
-"""Exemplar's Python tools: plots of the planner's contact regions and parameter sweeps."""
+"""Exemplar's host runtime, by role: formats (plan table, firmware codes, URDF,
+demonstration, rotations), run (the one closed-loop sequence and its LCM and
+CAN links, perception, success, trials, bench), plots (every plot and the
+filmstrip), canbus (the CAN tools), procs (network namespaces, processes)."""
