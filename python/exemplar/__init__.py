@@ -1,7 +1,4 @@
-"""Branch issue11-can only (the PY helper's python/exemplar/__init__.py wins on merge):
-until the package moves from tools/exemplar to python/exemplar, exemplar.canbus lives
-here and every other module still in tools/exemplar, so this package spans both.
-Run with PYTHONPATH=python (ahead of the venv's .pth, which names tools/)."""
-import pathlib as _pathlib
-
-__path__.append(str(_pathlib.Path(__file__).resolve().parents[2] / "tools" / "exemplar"))
+"""Exemplar's host runtime, by role: formats (plan table, firmware codes, URDF,
+demonstration, rotations), run (the one closed-loop sequence and its LCM and
+CAN links, perception, success, trials, bench), plots (every plot and the
+filmstrip), canbus (the CAN tools), procs (network namespaces, processes)."""

@@ -32,10 +32,7 @@ import zlib
 from exemplar.canbus.layout import DBC, Layout
 from exemplar.formats.upload_id import default_upload_id
 
-try:  # the plan table module moves to exemplar.formats with the package (issue 11)
-    from exemplar.formats.plan_table import Reason
-except ImportError:
-    from exemplar.plan_table import Reason
+from exemplar.formats.plan_table import Reason
 
 __all__ = ["DBC", "Protocol", "UploadRefused", "UploadTimeout", "UploadReceiver", "CanUploader", "can_upload_id",
            "plan_crc", "data_frames", "REASON_SIZE", "REASON_CRC",

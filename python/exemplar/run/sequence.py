@@ -1,0 +1,129 @@
+"""The closed loop's one sequence, whatever carries it (exemplar.run.link):
+
+1. plan before anything starts (exit 2 and the planner's reason if no plan
+   exists: the firmware is never started); with perception, only the
+   simulator's first posture;
+2. start the parts (the link's processes) and wait for the firmware's first
+   joint state;
+3. perceive: average the vision node's box samples, plan for the box as seen;
+4. upload the plan, LOAD, SET_GAINS if asked, ARM; wait for the approach to
+   the plan's first posture; START, again while the firmware refuses it
+   because the approach is still going;
+5. wait for DONE (or FAULT), let the box settle, stop every part;
+6. judge from the simulator's truth (exemplar.run.judge).
+
+Exit status: 0 only when the task succeeded; 1 when it ran and failed; 2 when
+no plan exists or the input is bad; 3 when a part did not answer in time.
+The planner and the judge are parameters so that the sequence can be tested
+against a fake link without starting any process (tests/python/test_run_sequence.py).
+"""
+from __future__ import annotations
+
+import math
+import pathlib
+import sys
+import time
+import types
+
+from exemplar.formats.fw_codes import Refuse, State
+from exemplar.run import judge as judging
+from exemplar.run import planning
+from exemplar.run.link import Link, Refused, RunError, log
+from exemplar.run.perceive import write_measured_scene
+
+STATE_NAMES = {s.value: s.name for s in State}
+START_TRIES = 50  # START refused for the approach this often: the approach did not end
+
+PLANNER = types.SimpleNamespace(before_start=planning.plan_before_start, plan_for=planning.plan_for)
+
+
+def start_when_approached(link: Link, timeout: float):
+    """START, again every link.retry_pause s while the firmware refuses it with APPROACH (or its
+    answer is lost), for at most `timeout` s and START_TRIES tries; RunError(3) otherwise."""
+    deadline = time.monotonic() + timeout
+    for tries in range(1, START_TRIES + 1):
+        try:
+            return link.command("start", timeout=link.start_timeout)
+        except Refused as e:
+            if e.reason != Refuse.APPROACH:
+                raise RunError(3, str(e))
+            last = e
+        except TimeoutError as e:  # the answer was lost: ask again
+            last = e
+        if time.monotonic() > deadline:
+            break
+        link.pump(link.retry_pause)
+    raise RunError(3, f"START was not accepted within {timeout:g} s ({tries} tries; the approach did not end): {last}")
+
+
+def run(args, link: Link, planner=PLANNER, judge=judging.judge) -> int:
+    """The closed loop over `link`; its exit status (RunError and TimeoutError propagate)."""
+    wall0 = link.wall0
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    link.check()
+    plan_args = list(args.plan_arg or ())
+    first_posture, planned = planner.before_start(args, out, plan_args)
+    if planned:
+        summary, plan_bytes, plan, duration = planned
+    link.mark("planned_first_posture")
+    try:
+        link.start(first_posture)
+        if args.perceive:
+            link.wait(lambda: len(link.box_samples) >= args.perceive_samples,
+                      f"{args.perceive_samples} {link.box_wait_what}", timeout=args.timeout)
+            link.mark("box_seen")
+            offsets = write_measured_scene(args.scene, link.box_samples, out / "scene-measured.json")
+            log(f"box seen{link.box_seen_where} {offsets['along'] * 100:+.1f} cm along, "
+                f"{offsets['across'] * 100:+.1f} cm across, yaw {math.degrees(offsets['yaw']):+.1f} deg from where "
+                f"the scene expects it ({offsets['samples']} {link.box_samples_noun}): planning for it")
+            summary, plan_bytes, plan, duration = planner.plan_for(
+                args, out, plan_args + ["--scene", str(out / "scene-measured.json")])
+        link.mark("planned")
+        log(f"uploading the plan ({len(plan_bytes)} bytes) over {link.name}")
+        link.upload(plan_bytes)
+        link.mark("uploaded")
+        link.command("load", timeout=args.timeout)
+        if args.box_kp >= 0 or args.box_kd >= 0 or args.joint_gain_scale >= 0:
+            link.command("set_gains", timeout=args.timeout, box_kp=args.box_kp, box_kd=args.box_kd,
+                         joint_gain_scale=args.joint_gain_scale)
+            log(f"gains: box kp {args.box_kp}, kd {args.box_kd}, joint gain scale {args.joint_gain_scale} (< 0: the plan's)")
+        armed = link.command("arm", timeout=args.timeout)
+        log("armed: approaching the plan's first posture")
+        link.mark("armed")
+        link.wait_approach(armed)
+        start_when_approached(link, args.timeout)
+        log(f"running the {duration:.2f} s plan")
+        link.mark("started")
+        t_start_status = link.status.utime
+        link.wait_status(lambda s: s.state in (State.DONE, State.FAULT), "the firmware reaching DONE (or FAULT)",
+                         timeout=args.timeout + duration * 20)
+        if link.status.state == State.FAULT:
+            log(f"firmware FAULT: bits 0x{link.status.fault_bits:x}{link.fault_detail(link.status)}")
+        link.mark("done")
+        # Let the box settle: watch simulated time through the status utime.
+        t_done = link.status.utime
+        link.wait_status(lambda s: s.utime - t_done >= (args.settle + 0.2) * 1e6,
+                         f"{args.settle + 0.2} s of simulated time after the plan ended", timeout=args.timeout + 60)
+        final_state = STATE_NAMES.get(link.status.state, "?")
+        link.mark("settled")
+    finally:
+        link.stop()
+
+    truth_msgs, statuses, timing = link.records()
+    rc = judge(args, out, summary, plan, duration, truth_msgs, statuses, t_start_status * 1e-6, final_state, wall0,
+               timing)
+    link.report(out, {"duration": duration, "statuses": statuses, "rc": rc})
+    return rc
+
+
+def exit_status(args, link: Link, **kw) -> int:
+    """run(), with its failures as the exit status and one line on stderr (python -m exemplar.run)."""
+    try:
+        return run(args, link, **kw)
+    except RunError as e:
+        print(f"exemplar run: {e}", file=sys.stderr)
+        return e.code
+    except TimeoutError as e:
+        print(f"exemplar run: timed out: {e}", file=sys.stderr)
+        return 3

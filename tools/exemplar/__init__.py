@@ -1,1 +1,0 @@
-"""Exemplar's Python tools: plots of the planner's contact regions and parameter sweeps."""
