@@ -22,7 +22,8 @@ set_target_properties(exemplar_fw_support PROPERTIES ARCHIVE_OUTPUT_DIRECTORY ${
 add_library(exemplar_fw_port STATIC
   port/linux/app.c port/linux/clock.c port/linux/files.c port/linux/lcm_transport.c
   port/linux/loop_stats.c port/linux/options.c port/linux/run_lockstep.c port/linux/run_realtime.c
-  port/linux/can_bus.c port/linux/can_transport.c)
+  port/linux/can_bus.c port/linux/can_transport.c port/linux/can_rx.c port/linux/can_steps.c
+  port/linux/can_drives.c port/linux/can_upload.c port/linux/can_tx.c port/linux/can_stats.c)
 target_include_directories(exemplar_fw_port PUBLIC port/linux)
 target_link_libraries(exemplar_fw_port PUBLIC exemplar_fw_core exemplar_lcmtypes_c exemplar_can_c m)
 target_compile_options(exemplar_fw_port PRIVATE ${EXEMPLAR_FW_C_FLAGS})

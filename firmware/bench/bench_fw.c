@@ -49,6 +49,13 @@ static void make_plan(void)
     free(v);
 }
 
+static int refusal(const fw_t *fw)
+{
+    fw_snapshot_t s;
+    fw_get_snapshot(fw, &s);
+    return s.last_refusal;
+}
+
 static void start_running(fw_t *fw, fw_joint_state_t *js, fw_box_sample_t *box, int64_t *now)
 {
     fw_config_t cfg;
@@ -77,7 +84,7 @@ static void start_running(fw_t *fw, fw_joint_state_t *js, fw_box_sample_t *box, 
     memset(&cmd, 0, sizeof cmd);
     cmd.command = FW_CMD_LOAD;
     if (fw_command(fw, &cmd) != 0) {
-        fprintf(stderr, "bench: plan refused (%d)\n", fw->last_refusal);
+        fprintf(stderr, "bench: plan refused (%d)\n", refusal(fw));
         exit(1);
     }
     memset(js, 0, sizeof *js);
@@ -98,7 +105,7 @@ static void start_running(fw_t *fw, fw_joint_state_t *js, fw_box_sample_t *box, 
     fw_step(fw, &in, &out);
     cmd.command = FW_CMD_START;
     if (fw_command(fw, &cmd) != 0) {
-        fprintf(stderr, "bench: START refused (%d)\n", fw->last_refusal);
+        fprintf(stderr, "bench: START refused (%d)\n", refusal(fw));
         exit(1);
     }
 }
@@ -119,6 +126,7 @@ static void bench_step(void)
         for (k = 0; k < PER; ++k) {
             fw_inputs_t in;
             fw_outputs_t out;
+            fw_snapshot_t snap;
             int64_t t0, t1;
             now += 1000000;
             js.step = k;
@@ -131,9 +139,10 @@ static void bench_step(void)
             t0 = clock_mono_ns();
             fw_step(&fw, &in, &out);
             t1 = clock_mono_ns();
-            if (fw.state != FW_STATE_RUNNING) {
-                fprintf(stderr, "bench: left RUNNING at step %d (state %d, faults 0x%x)\n", k, (int)fw.state,
-                        fw.fault_bits);
+            fw_get_snapshot(&fw, &snap);
+            if (snap.state != FW_STATE_RUNNING) {
+                fprintf(stderr, "bench: left RUNNING at step %d (state %d, faults 0x%x)\n", k, (int)snap.state,
+                        snap.fault_bits);
                 exit(1);
             }
             t[r * PER + k] = t1 - t0;

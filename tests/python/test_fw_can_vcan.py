@@ -256,7 +256,7 @@ def test_silent_drive_faults_on_the_third_cycle_naming_it(out):
 def test_drive_error_faults_naming_it_and_reset_clears_it(out):
     r = scenario(out, "error")
     f = r["fault"]
-    assert f["state"] == 5 and f["fault_bits"] == 0x40 and f["fault_node"] == 12  # l_shoulder_roll
+    assert f["state"] == 5 and f["fault_bits"] == 0x80 and f["fault_node"] == 12  # drive, l_shoulder_roll
     assert f["last_command_sequence"] == r["arm"]["last_command_sequence"]  # not the host's command
     assert "drive l_shoulder_roll (node 12) reports error_bits 0x2 in its HEARTBEAT" in fw_counters(out, "error")["text"]
     assert r["reset"]["state"] == 0 and r["reset"]["fault_bits"] == 0 and r["reset"]["fault_node"] == 0

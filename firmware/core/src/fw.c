@@ -29,8 +29,9 @@ void fw_init(fw_t *fw, const fw_config_t *cfg, uint8_t *buf_a, uint8_t *buf_b, u
 {
     memset(fw, 0, sizeof *fw);
     fw->cfg = *cfg;
-    fw->state = FW_STATE_IDLE;
+    fw_supervisor_init(fw);
     fw->fault_cycle = -1;
+    fw->fault_joint = -1;
     fw->plan_buf = buf_a;
     fw_upload_init(&fw->upload, buf_b, capacity);
     fw->box_kp_override = fw->box_kd_override = -1.0f;
@@ -43,7 +44,7 @@ void fw_init(fw_t *fw, const fw_config_t *cfg, uint8_t *buf_a, uint8_t *buf_b, u
 fw_ack_t fw_upload(fw_t *fw, const fw_chunk_t *chunk)
 {
     const fw_ack_t a = fw_upload_chunk(&fw->upload, chunk, &fw->cfg.robot);
-    if (a.malformed) fw->rx_errors++;
+    if (a.malformed) fw_report_rx_error(fw);
     if (a.status == FW_UPLOAD_REFUSED) fw->last_refusal = a.reason;
     return a;
 }
@@ -59,7 +60,7 @@ static int take_joint(fw_t *fw, const fw_joint_state_t *js)
         fw->joint_age = 0;
         return 1;
     }
-    if (js) fw->rx_errors++;
+    if (js) fw_report_rx_error(fw);
     if (fw->joint_age < 1000000) fw->joint_age++;
     return 0;
 }
@@ -70,7 +71,7 @@ static uint32_t take_box(fw_t *fw, const fw_box_sample_t *b)
     if (!b) return 0u;
     if (b->valid && !isfinite(b->theta)) {
         if (fw_state_box(fw->state)) return FW_FAULT_NON_FINITE;
-        fw->rx_errors++;
+        fw_report_rx_error(fw);
         return 0u;
     }
     (void)fw_box_update(&fw->box, b, fw->cfg.box_alpha, fw->cfg.box_beta);
@@ -149,10 +150,8 @@ void fw_step(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out)
             fw->plan_time = 0.0f;
         } else {
             const int64_t end = fw_plan_duration_ns(&fw->plan);
-            if (fw->state == FW_STATE_RUNNING && now - fw->state_t0_ns >= end) {
-                fw->state = FW_STATE_DONE; /* the last row is reached: hold it */
-                fw->state_t0_ns = now;
-            }
+            if (fw->state == FW_STATE_RUNNING && now - fw->state_t0_ns >= end)
+                (void)fw_transition(fw, FW_EVENT_PLAN_END, 0u); /* the last row is reached: hold it */
             if (fw->state == FW_STATE_RUNNING) {
                 fw_plan_sample(&fw->plan, now - fw->state_t0_ns, &sp);
                 fw->plan_time = (float)(now - fw->state_t0_ns) * 1e-9f;
@@ -210,8 +209,8 @@ void fw_step(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out)
             out->terms.force_scale = bs.scale;
         }
     }
-    if (faults != 0u && fw->state != FW_STATE_FAULT) {
-        fw_enter_fault(fw, faults);
+    if (faults != 0u && fw->state != FW_STATE_FAULT) { /* in FAULT, faults do not pile up */
+        (void)fw_transition(fw, FW_EVENT_FAULT, faults);
         entry_actions(fw, now);
     }
     out->terms.plan_time = fw->plan_time;

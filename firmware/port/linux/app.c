@@ -18,6 +18,7 @@ void app_init(app_t *a, const fw_config_t *cfg, const app_transport_t *tx, int t
     fw_init(&a->fw, cfg, (uint8_t *)g_plan_a, (uint8_t *)g_plan_b, FW_PLAN_BUFFER_BYTES);
     a->tx = *tx;
     a->timing = timing;
+    a->period_ns = cfg->period_ns;
     a->telemetry_every = (int64_t)(rate_hz / 100.0 + 0.5);
     if (a->telemetry_every < 1) a->telemetry_every = 1;
     loop_stats_init(&a->stats, cfg->period_ns);
@@ -67,6 +68,7 @@ void app_step(app_t *a, int64_t now_ns, int64_t stamp_us)
 {
     fw_inputs_t in;
     fw_outputs_t out;
+    fw_snapshot_t s;
     int64_t t0, t1;
     in.now_ns = now_ns;
     in.joint = a->joint_new ? &a->joint : NULL;
@@ -78,33 +80,35 @@ void app_step(app_t *a, int64_t now_ns, int64_t stamp_us)
     t1 = clock_mono_ns();
     loop_stats_step(&a->stats, t1 - t0);
     a->tx.command(a->tx.ctx, stamp_us, a->command_sequence++, &out.command);
-    if (a->fw.cycles % a->telemetry_every == 0)
-        a->tx.telemetry(a->tx.ctx, stamp_us, a->fw.cycles, (int)a->fw.state, out.command.num_joints, &out.terms);
-    if ((int)a->fw.state != a->last_state || a->fw.fault_bits != a->last_faults) app_publish_status(a);
+    fw_get_snapshot(&a->fw, &s);
+    if (s.cycles % a->telemetry_every == 0)
+        a->tx.telemetry(a->tx.ctx, stamp_us, s.cycles, (int)s.state, out.command.num_joints, &out.terms);
+    if ((int)s.state != a->last_state || s.fault_bits != a->last_faults) app_publish_status(a);
 }
 
 void app_publish_status(app_t *a)
 {
-    const fw_t *fw = &a->fw;
+    fw_snapshot_t fw;
     app_status_t s;
+    fw_get_snapshot(&a->fw, &fw);
     s.utime = a->timing == APP_TIMING_LOCKSTEP ? a->stamp_us : clock_wall_us();
-    s.state = (int)fw->state;
-    s.fault_bits = fw->fault_bits;
-    s.last_refusal = fw->last_refusal;
-    s.last_command_sequence = fw->last_command_sequence;
-    s.cycles = fw->cycles;
+    s.state = (int)fw.state;
+    s.fault_bits = fw.fault_bits;
+    s.last_refusal = fw.last_refusal;
+    s.last_command_sequence = fw.last_command_sequence;
+    s.cycles = fw.cycles;
     s.overruns = a->stats.overruns;
-    s.stale_joint_states = fw->stale_joint_states;
-    s.stale_box_states = fw->stale_box_states;
-    s.rx_errors = fw->rx_errors;
-    s.plan_time = fw->plan_time;
+    s.stale_joint_states = fw.stale_joint_states;
+    s.stale_box_states = fw.stale_box_states;
+    s.rx_errors = fw.rx_errors;
+    s.plan_time = fw.plan_time;
     loop_stats_take(&a->stats, &s.period_mean_us, &s.period_max_error_us, &s.step_max_us);
-    s.fault_cycle = fw->fault_cycle;
-    s.joint_state_step = fw->have_joint ? fw->joint.step : -1;
-    s.plan_crc = fw->plan.bytes ? fw->plan.crc : 0u;
-    s.upload_id = fw->upload.upload_id;
-    s.upload_next_offset = (int32_t)fw->upload.next;
-    s.upload_status = fw->upload.status;
+    s.fault_cycle = fw.fault_cycle;
+    s.joint_state_step = fw.joint_state_step;
+    s.plan_crc = fw.plan_crc;
+    s.upload_id = fw.upload_id;
+    s.upload_next_offset = fw.upload_next_offset;
+    s.upload_status = fw.upload_status;
     s.timing = a->timing;
     a->tx.status(a->tx.ctx, &s);
     a->last_status_ns = clock_mono_ns();
@@ -153,8 +157,11 @@ int app_preload(app_t *a, const char *path)
         fprintf(stderr, "exemplar-fw: --plan %s: CMD_LOAD refused\n", path);
         return 1;
     }
-    if (!a->quiet)
-        fprintf(stderr, "exemplar-fw: plan %s loaded: %u samples at %u us, CRC 0x%08x\n", path,
-                a->fw.plan.sample_count, a->fw.plan.period_us, a->fw.plan.crc);
+    if (!a->quiet) {
+        fw_snapshot_t s;
+        fw_get_snapshot(&a->fw, &s);
+        fprintf(stderr, "exemplar-fw: plan %s loaded: %u samples at %u us, CRC 0x%08x\n", path, s.plan_samples,
+                s.plan_period_us, s.plan_crc);
+    }
     return 0;
 }

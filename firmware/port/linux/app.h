@@ -2,7 +2,9 @@
  * static plan buffers, the mailbox of the latest sensor messages, and what is
  * published when (commands every step, telemetry decimated to 100 Hz, status
  * at 10 Hz and at once on a command, an upload result, a state or fault
- * change). The transport (LCM, or CAN: can_transport.c) sits behind app_transport_t. */
+ * change). The transport (LCM, or CAN: can_transport.c) sits behind app_transport_t.
+ * The port reads the core only through fw_get_snapshot() and reports to it
+ * only through its API (fw_command, fw_upload, fw_step, fw_report_*). */
 #ifndef EXEMPLAR_FW_APP_H
 #define EXEMPLAR_FW_APP_H
 
@@ -47,6 +49,7 @@ typedef struct {
     int timing;                 /* APP_TIMING_* */
     int quiet;
     int64_t telemetry_every;    /* cycles between telemetry messages (100 Hz) */
+    int64_t period_ns;          /* the core's control period (its configuration) */
     /* mailbox */
     fw_joint_state_t joint;
     int joint_new;

@@ -24,7 +24,7 @@ static void on_joint_state(const lcm_recv_buf_t *rb, const char *ch, const exemp
     int j;
     (void)rb; (void)ch; (void)u;
     if (m->num_joints < 0 || m->num_joints > FW_MAX_JOINTS) {
-        g_app->fw.rx_errors++;
+        fw_report_rx_error(&g_app->fw);
         return;
     }
     js.step = m->step;

@@ -74,10 +74,12 @@ int main(int argc, char **argv)
     app_publish_status(&g_app);
     r = opt.lockstep ? run_lockstep(&g_app, opt.rate_hz, opt.lockstep_timeout_s) : run_realtime(&g_app, opt.rate_hz);
     app_publish_status(&g_app);
-    if (!opt.quiet)
+    if (!opt.quiet) {
+        fw_snapshot_t s;
+        fw_get_snapshot(&g_app.fw, &s);
         fprintf(stderr, "exemplar-fw: stopped after %lld cycles (%lld overruns), state %d, faults 0x%x\n",
-                (long long)g_app.fw.cycles, (long long)g_app.stats.overruns, (int)g_app.fw.state,
-                g_app.fw.fault_bits);
+                (long long)s.cycles, (long long)g_app.stats.overruns, (int)s.state, s.fault_bits);
+    }
     if (can) {
         if (!opt.quiet) can_transport_report();
         can_transport_close();

@@ -14,15 +14,9 @@
 
 #define STATUS_PERIOD_NS 100000000
 
-static int driving(const fw_t *fw)
-{
-    return fw->state == FW_STATE_ARMED || fw->state == FW_STATE_RUNNING || fw->state == FW_STATE_DONE ||
-           (fw->state == FW_STATE_FAULT && fw->safe_active);
-}
-
 int run_lockstep(app_t *a, double rate_hz, double timeout_s)
 {
-    const int64_t period = a->fw.cfg.period_ns;
+    const int64_t period = a->period_ns;
     const int64_t timeout_ns = (int64_t)(timeout_s * 1e9);
     struct pollfd p;
     int64_t next_timer_step = 0;
@@ -31,6 +25,7 @@ int run_lockstep(app_t *a, double rate_hz, double timeout_s)
     p.fd = a->tx.fileno(a->tx.ctx);
     p.events = POLLIN;
     while (!*a->stop) {
+        fw_snapshot_t s;
         int64_t now;
         p.revents = 0;
         if (poll(&p, 1, 1) > 0 && (p.revents & POLLIN)) {
@@ -38,7 +33,8 @@ int run_lockstep(app_t *a, double rate_hz, double timeout_s)
         }
         now = clock_mono_ns();
         if (now - a->last_status_ns >= STATUS_PERIOD_NS) app_publish_status(a);
-        if (driving(&a->fw) && a->last_joint_rx_ns > 0 && now - a->last_joint_rx_ns >= timeout_ns) {
+        fw_get_snapshot(&a->fw, &s);
+        if (s.driving && a->last_joint_rx_ns > 0 && now - a->last_joint_rx_ns >= timeout_ns) {
             if (!starving) {
                 starving = 1;
                 next_timer_step = now;
@@ -48,7 +44,7 @@ int run_lockstep(app_t *a, double rate_hz, double timeout_s)
             }
             if (now >= next_timer_step) {
                 loop_stats_start(&a->stats, now, 0);
-                app_step(a, a->fw.now_ns + period, a->stamp_us + period / 1000);
+                app_step(a, s.now_ns + period, a->stamp_us + period / 1000);
                 next_timer_step += period;
                 if (next_timer_step < now) next_timer_step = now + period;
             }

@@ -12,7 +12,7 @@
 
 int run_realtime(app_t *a, double rate_hz)
 {
-    const int64_t period = a->fw.cfg.period_ns;
+    const int64_t period = a->period_ns;
     struct pollfd p;
     int64_t deadline = clock_mono_ns() + period;
     (void)rate_hz;

@@ -4,6 +4,9 @@
  *   fw_upload(&fw, &chunk) -> ack                    plan upload (upload.h)
  *   fw_command(&fw, &cmd) -> refusal code            supervisor commands
  *   fw_step(&fw, &inputs, &outputs)                  one control cycle
+ *   fw_report_drive_fault(&fw, joint)                the port: a drive reports an error
+ *   fw_report_rx_error(&fw)                          the port: a malformed message
+ *   fw_get_snapshot(&fw, &snap)                      state and counters, read by the port
  *
  * No heap, no stdio, no OS: time comes in as inputs.now_ns (any monotonic
  * clock, ns), sensors as the inputs of the cycle, and the command to send (and
@@ -90,6 +93,7 @@ typedef struct {
     fw_state_t state;
     uint32_t fault_bits;
     int64_t fault_cycle;          /* cycle of the first fault since reset, -1 none */
+    int fault_joint;              /* joint of the first drive fault since reset, -1 none */
     int last_refusal;             /* of the latest command (0 accepted) or refused upload */
     int32_t last_command_sequence;
     int64_t cycles, stale_joint_states, stale_box_states, rx_errors;
@@ -130,6 +134,35 @@ void fw_init(fw_t *fw, const fw_config_t *cfg, uint8_t *buf_a, uint8_t *buf_b, u
 fw_ack_t fw_upload(fw_t *fw, const fw_chunk_t *chunk);
 int fw_command(fw_t *fw, const fw_command_t *cmd);
 void fw_step(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out);
+
+/* Faults and errors the port sees (the core owns every state change and counter):
+ * a drive (of joint index `joint`) reports an error: latch FW_FAULT_DRIVE and
+ * enter FAULT, unless already in FAULT (faults do not pile up there); the
+ * command bookkeeping (last_command_sequence, last_refusal) is left alone. */
+void fw_report_drive_fault(fw_t *fw, int joint);
+/* A malformed message or frame of this node: counted in rx_errors. */
+void fw_report_rx_error(fw_t *fw);
+
+/* What the port reads of the core: a copy, so it cannot write the counters. */
+typedef struct {
+    fw_state_t state;
+    uint32_t fault_bits;
+    int64_t fault_cycle;           /* -1 none */
+    int fault_joint;               /* first drive fault since reset, -1 none */
+    int last_refusal;
+    int32_t last_command_sequence;
+    int64_t cycles, stale_joint_states, stale_box_states, rx_errors;
+    float plan_time;               /* s */
+    int64_t now_ns;                /* time of the latest step */
+    int64_t joint_state_step;      /* step of the latest joint state, -1 none */
+    int driving;                   /* torque goes out: ARMED, RUNNING, DONE, or FAULT from one of them */
+    int have_plan;
+    uint32_t plan_crc, plan_samples, plan_period_us; /* 0 without a plan */
+    int32_t upload_id, upload_next_offset;
+    int upload_status;             /* FW_UPLOAD_* */
+} fw_snapshot_t;
+
+void fw_get_snapshot(const fw_t *fw, fw_snapshot_t *s);
 
 /* Gains in effect. */
 float fw_box_kp(const fw_t *fw);

@@ -23,6 +23,7 @@ typedef enum {
 #define FW_FAULT_VELOCITY_LIMIT (1u << 4) /* a measured |qd| above the velocity limit (+ margin) */
 #define FW_FAULT_NON_FINITE     (1u << 5) /* NaN/inf in a sensor input or a computed torque */
 #define FW_FAULT_ABORTED        (1u << 6) /* CMD_ABORT */
+#define FW_FAULT_DRIVE          (1u << 7) /* a drive reported an error (fw_report_drive_fault) */
 
 /* Plan table reason codes: exactly those of docs/plan-format.md. */
 typedef enum {
