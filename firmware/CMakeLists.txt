@@ -2,14 +2,21 @@
 # single precision), built as build/firmware/core/libexemplar_fw_core.a and
 # checked by nm (tests/firmware); port/linux/ is exemplar-fw (LCM transport,
 # timer or lockstep); support/ builds synthetic plan tables for the tests and
-# the benchmark; bench/ is exemplar-bench-fw.
+# the benchmark; bench/ is exemplar-bench-fw; targets/ replays recorded runs on
+# other builds of the core (32-bit, C11, a Cortex-M4F under QEMU).
 set(EXEMPLAR_FW_C_FLAGS -std=c99 -Wall -Wextra -Werror -pedantic -Wdouble-promotion -Wconversion
     -ffp-contract=off -fno-math-errno)
+# The core's warnings: libcanard's set (its tests/CMakeLists.txt), with no
+# extensions (-std=c99/c11, not gnu). The core's three exact float comparisons
+# are handled in place (plan_table.c's pragma, plan_interp.c's a > 0).
+set(EXEMPLAR_FW_CORE_WARNINGS -Wall -Wextra -Werror -pedantic -Wdouble-promotion -Wswitch-enum -Wfloat-equal
+    -Wundef -Wconversion -Wtype-limits -Wsign-conversion -Wcast-align -Wmissing-declarations)
+set(EXEMPLAR_FW_CORE_C_FLAGS -std=c99 ${EXEMPLAR_FW_CORE_WARNINGS} -ffp-contract=off -fno-math-errno)
 
 file(GLOB EXEMPLAR_FW_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/src/*.c)
 add_library(exemplar_fw_core STATIC ${EXEMPLAR_FW_CORE_SOURCES})
 target_include_directories(exemplar_fw_core PUBLIC core/include)
-target_compile_options(exemplar_fw_core PRIVATE ${EXEMPLAR_FW_C_FLAGS})
+target_compile_options(exemplar_fw_core PRIVATE ${EXEMPLAR_FW_CORE_C_FLAGS})
 set_target_properties(exemplar_fw_core PROPERTIES ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/core)
 
 add_library(exemplar_fw_support STATIC support/plan_builder.c)
@@ -43,6 +50,10 @@ target_compile_definitions(exemplar-bench-fw PRIVATE EXEMPLAR_FW_DEFAULT_URDF="$
 # The core's unit tests (cmocka) and the nm check, registered with ctest.
 enable_testing()
 add_subdirectory(${CMAKE_SOURCE_DIR}/tests/firmware ${CMAKE_BINARY_DIR}/tests/firmware)
+
+# Recorded scenarios, the core's C99/C11 x 32/64-bit matrix and the Cortex-M4F
+# target (cross build, size, QEMU run): targets/.
+add_subdirectory(targets)
 
 # The 17 drives and the vision node in C, for the firmware's CAN tests on vcan
 # (tests/vcan/drive_emu.c; Python cannot keep 1 kHz lockstep under QEMU/TCG).

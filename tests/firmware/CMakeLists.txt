@@ -19,6 +19,7 @@ target_link_libraries(exemplar_fw_test_util PUBLIC exemplar_fw_support ${CMOCKA_
 target_compile_definitions(exemplar_fw_test_util PUBLIC FW_TEST_PLAN="${FW_TEST_PLAN}"
   FW_TEST_URDF="${CMAKE_SOURCE_DIR}/data/robot/humanoid.urdf")
 target_compile_options(exemplar_fw_test_util PRIVATE -std=c99 -Wall -Wextra -Werror)
+# (the C11 build of these tests: firmware/targets/matrix.cmake)
 
 file(GLOB FW_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
 foreach(src ${FW_UNIT_TESTS})
@@ -29,6 +30,7 @@ foreach(src ${FW_UNIT_TESTS})
   set_target_properties(fw_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   add_dependencies(fw_${name} exemplar_fw_test_plan)
   add_test(NAME firmware.${name} COMMAND fw_${name})
+  set_tests_properties(firmware.${name} PROPERTIES LABELS fast)
 endforeach()
 
 # nm: the core library, and (must fail) a library that uses malloc and sqrt.
@@ -38,4 +40,5 @@ add_library(exemplar_fw_nm_bad STATIC nm_bad.c)
 set_target_properties(exemplar_fw_nm_bad PROPERTIES ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/nm-negative-control)  # no "core" in the path: the repo hook scans those
 add_test(NAME firmware.nm_check_catches_heap_and_double COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/nm_check.sh
          ${CMAKE_NM} $<TARGET_FILE:exemplar_fw_nm_bad>)
-set_tests_properties(firmware.nm_check_catches_heap_and_double PROPERTIES WILL_FAIL TRUE)
+set_tests_properties(firmware.nm_check_catches_heap_and_double PROPERTIES WILL_FAIL TRUE LABELS fast)
+set_tests_properties(firmware.nm_core PROPERTIES LABELS fast)

@@ -14,10 +14,12 @@ float fw_plan_value(const fw_plan_t *plan, int slot, uint32_t row)
     return s->offset + s->scale * (float)fw_rd_i16(p);
 }
 
+/* a is in [0, 1): at a row exactly (a = 0) the row's value, without reading
+ * the next row (there is none after the last). */
 static float lerp(const fw_plan_t *plan, int slot, uint32_t row, float a)
 {
     const float v0 = fw_plan_value(plan, slot, row);
-    if (a == 0.0f) return v0;
+    if (!(a > 0.0f)) return v0;
     return v0 + a * (fw_plan_value(plan, slot, row + 1u) - v0);
 }
 

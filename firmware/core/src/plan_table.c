@@ -191,10 +191,15 @@ fw_plan_reason_t fw_plan_parse(fw_plan_t *out, const uint8_t *d, uint32_t n, con
         const uint32_t kind = fw_rd_u16(r), index = fw_rd_u16(r + 2);
         const float scale = fw_rd_f32(r + 8), offset = fw_rd_f32(r + 12);
         fw_slot_t *s;
+/* docs/plan-format.md: a contact channel's scale is exactly 1 and its offset
+ * exactly 0 (raw 0/1 flags); the exact comparison is the rule, not a mistake. */
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wfloat-equal"
         if (kind < 1u || kind >= K_COUNT || index >= index_count(kind, J) || fw_rd_u16(r + 4) != k_unit[kind] ||
             fw_rd_u16(r + 6) != 0u || !(scale > 0.0f) ||
             (kind == K_CONTACT && (scale != 1.0f || offset != 0.0f)) || (seen[kind] >> index) & 1u)
             return fail(out, FW_PLAN_BAD_CHANNEL_LAYOUT);
+#pragma GCC diagnostic pop
         seen[kind] |= (uint64_t)1u << index;
         s = &out->slot[slot_of(kind, index)];
         s->column = (uint16_t)c;

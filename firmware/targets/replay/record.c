@@ -137,6 +137,7 @@ int main(int argc, char **argv)
     uint32_t plan_len, urdf_len, j;
     uint8_t *plan, *urdf;
     fw_snapshot_t snap;
+    const uint8_t *src;
     int64_t run_ns;
     if (argc != 5) {
         fprintf(stderr, "usage: exemplar-fw-record PLAN.bin URDF JOINTS OUT.scn\n");
@@ -148,6 +149,7 @@ int main(int argc, char **argv)
     r.h.joints = (uint32_t)atoi(argv[3]);
     r.h.identity = plan_crc32(urdf, urdf_len);
     r.h.plan_bytes = plan_len;
+    r.h.plan_crc = plan_len >= 4u ? fw_rd_u32(plan + plan_len - 4u) : 0u;
     r.h.period_ns = MS;
     r.h.approach_ns = 1000 * (int64_t)MS;
     if (r.h.joints < 1u || r.h.joints > FW_MAX_JOINTS || plan_len > FW_PLAN_BUFFER_BYTES) {
@@ -156,11 +158,12 @@ int main(int argc, char **argv)
     }
     rp_config(&cfg, &r.h);
     fw_init(&r.fw, &cfg, g_plan_a, g_plan_b, FW_PLAN_BUFFER_BYTES);
-    if (rp_load(&r.fw, plan, plan_len) != 0) {
+    src = plan;
+    if (plan_len < 4u || rp_load(&r.fw, plan_len, r.h.plan_crc, rp_read_memory, &src) != 0) {
         fprintf(stderr, "exemplar-fw-record: %s refused\n", argv[1]);
         return 1;
     }
-    for (j = 0; j < r.h.joints; ++j) r.q_prev[j] = fw_plan_value(&r.fw.plan, FW_SLOT_Q(j), 0) + 0.01f;
+    for (j = 0; j < r.h.joints; ++j) r.q_prev[j] = fw_plan_value(&r.fw.plan, FW_SLOT_Q((int)j), 0) + 0.01f;
     r.out = fopen(argv[4], "wb");
     r.rec = malloc(sc_step_bytes(r.h.joints));
     if (!r.out || !r.rec) {

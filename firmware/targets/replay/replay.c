@@ -14,23 +14,25 @@ void rp_config(fw_config_t *cfg, const sc_header_t *h)
     cfg->approach_ns = h->approach_ns;
 }
 
-int rp_load(fw_t *fw, const uint8_t *plan, uint32_t len)
+int rp_load(fw_t *fw, uint32_t len, uint32_t plan_crc, rp_read_fn read, void *ctx)
 {
+    uint8_t chunk[FW_UPLOAD_CHUNK_MAX];
     fw_chunk_t c;
     fw_ack_t a;
     fw_command_t cmd;
     uint32_t off;
-    if (len < 4u) return FW_PLAN_SIZE_MISMATCH;
     memset(&c, 0, sizeof c);
     c.upload_id = 1;
     c.total_size = (int32_t)len;
-    c.plan_crc = fw_rd_u32(plan + len - 4u);
+    c.plan_crc = plan_crc;
     a.status = FW_UPLOAD_OK;
     a.reason = 0;
     for (off = 0; off < len; off += FW_UPLOAD_CHUNK_MAX) {
+        const uint32_t n = len - off < FW_UPLOAD_CHUNK_MAX ? len - off : FW_UPLOAD_CHUNK_MAX;
+        if (read(ctx, chunk, n) != 0) return FW_PLAN_SIZE_MISMATCH;
         c.offset = (int32_t)off;
-        c.length = (int32_t)(len - off < FW_UPLOAD_CHUNK_MAX ? len - off : FW_UPLOAD_CHUNK_MAX);
-        c.data = plan + off;
+        c.length = (int32_t)n;
+        c.data = chunk;
         a = fw_upload(fw, &c);
         if (a.status == FW_UPLOAD_REFUSED) return a.reason;
     }
@@ -38,6 +40,14 @@ int rp_load(fw_t *fw, const uint8_t *plan, uint32_t len)
     memset(&cmd, 0, sizeof cmd);
     cmd.command = FW_CMD_LOAD;
     return fw_command(fw, &cmd);
+}
+
+int rp_read_memory(void *ctx, uint8_t *buf, uint32_t n)
+{
+    const uint8_t **src = (const uint8_t **)ctx;
+    memcpy(buf, *src, n);
+    *src += n;
+    return 0;
 }
 
 void rp_command(fw_t *fw, const sc_step_t *s, sc_result_t *r)

@@ -8,9 +8,15 @@
 
 /* The recording's configuration (fw_config_default with its period and approach). */
 void rp_config(fw_config_t *cfg, const sc_header_t *h);
-/* Uploads the plan in FW_UPLOAD_CHUNK_MAX chunks and sends CMD_LOAD: 0, or
- * the refusal (a plan reason, or the LOAD command's). */
-int rp_load(fw_t *fw, const uint8_t *plan, uint32_t len);
+/* Where the plan's bytes come from: read(ctx, buf, n) fills buf with the next
+ * n bytes of the plan, 0 on success (a file on the host, semihosting on a target). */
+typedef int (*rp_read_fn)(void *ctx, uint8_t *buf, uint32_t n);
+/* Uploads a plan of len bytes and CRC plan_crc (its last 4 bytes) in
+ * FW_UPLOAD_CHUNK_MAX chunks as they are read, then sends CMD_LOAD: 0, or the
+ * refusal (a plan reason, or the LOAD command's). */
+int rp_load(fw_t *fw, uint32_t len, uint32_t plan_crc, rp_read_fn read, void *ctx);
+/* An rp_read_fn over memory: ctx is a (const uint8_t **), advanced as it reads. */
+int rp_read_memory(void *ctx, uint8_t *buf, uint32_t n);
 /* The record's command (if any) before its step; its refusal into r. */
 void rp_command(fw_t *fw, const sc_step_t *s, sc_result_t *r);
 /* The record's inputs as fw_step takes them (pointing into s). */

@@ -67,6 +67,7 @@ void sc_put_header(uint8_t *p, const sc_header_t *h)
     p = put_u32(p, h->joints);
     p = put_u32(p, h->identity);
     p = put_u32(p, h->plan_bytes);
+    p = put_u32(p, h->plan_crc);
     p = put_u32(p, h->steps);
     p = put_i64(p, h->period_ns);
     (void)put_i64(p, h->approach_ns);
@@ -80,6 +81,7 @@ int sc_get_header(const uint8_t *p, sc_header_t *h)
     p = get_u32(p, &h->joints);
     p = get_u32(p, &h->identity);
     p = get_u32(p, &h->plan_bytes);
+    p = get_u32(p, &h->plan_crc);
     p = get_u32(p, &h->steps);
     p = get_i64(p, &h->period_ns);
     (void)get_i64(p, &h->approach_ns);

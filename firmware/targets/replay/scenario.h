@@ -15,12 +15,13 @@
 
 #define SC_MAGIC 0x43535746u /* "FWSC" */
 #define SC_VERSION 1u
-#define SC_HEADER_BYTES 40u
+#define SC_HEADER_BYTES 44u
 
 typedef struct {
     uint32_t joints;     /* of the robot (and of every joint state) */
     uint32_t identity;   /* robot identity the plan was made for */
     uint32_t plan_bytes; /* the plan table follows the header */
+    uint32_t plan_crc;   /* its CRC (its last 4 bytes): an upload announces it first */
     uint32_t steps;      /* records after the plan */
     int64_t period_ns;   /* fw_config_t.period_ns of the recording */
     int64_t approach_ns; /* fw_config_t.approach_ns of the recording */
