@@ -15,7 +15,7 @@ add_library(exemplar_fw_core_m4 STATIC ${core_sources})
 target_include_directories(exemplar_fw_core_m4 PUBLIC ${FW}/core/include)
 target_compile_options(exemplar_fw_core_m4 PRIVATE ${flags})
 
-add_executable(fw-cortex-m4.elf startup.c semihost.c cycle_timer.c main.c ${FW}/targets/replay/replay.c
+add_executable(fw-cortex-m4.elf startup.c semihost.c cycle_timer.c stack_probe.c main.c ${FW}/targets/replay/replay.c
                ${FW}/targets/replay/scenario.c)
 target_include_directories(fw-cortex-m4.elf PRIVATE ${FW}/targets/replay)
 target_compile_options(fw-cortex-m4.elf PRIVATE ${flags})

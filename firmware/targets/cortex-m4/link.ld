@@ -40,6 +40,7 @@ SECTIONS
 
     .stack (NOLOAD) : {
         . = ALIGN(8);
+        _stack_bottom = .;
         . = . + STACK_BYTES;
         _stack_top = .;
     } > RAM

@@ -10,6 +10,7 @@
 #include "cycle_timer.h"
 #include "replay.h"
 #include "semihost.h"
+#include "stack_probe.h"
 
 #define PLAN_BYTES (64u * 1024u) /* each of the two plan buffers: the demo plan is ~50 KB */
 #define TOLERANCE_NM 0.0f        /* same IEEE single-precision arithmetic: bit-identical */
@@ -75,6 +76,7 @@ int main(void)
     uint32_t k, num, den;
     const char *path = scenario_path();
     int fd, r;
+    sp_paint();
     ct_start();
     ct_calibrate(&num, &den);
     fd = path ? sh_open_read(path) : -1;
@@ -124,6 +126,9 @@ int main(void)
     sh_puts(" ticks\n");
     print_stat("cortex-m4: all", &all, num, den);
     print_stat("cortex-m4: RUNNING", &running, num, den);
+    sh_puts("cortex-m4: stack used at most ");
+    sh_put_u32(sp_used_bytes());
+    sh_puts(" bytes (main, the replay driver and fw_step)\n");
     sh_puts("cortex-m4: ");
     sh_put_u32(cmp.steps);
     sh_puts(" steps replayed, ");
