@@ -10,7 +10,7 @@ set(FW ${EXEMPLAR_FW_ROOT})
 separate_arguments(warnings UNIX_COMMAND "${EXEMPLAR_FW_CORE_WARNINGS}")
 set(flags -std=c99 ${warnings} -ffp-contract=off -fno-math-errno -O2 -ffunction-sections -fdata-sections)
 
-file(GLOB core_sources ${FW}/core/src/*.c)
+file(GLOB core_sources CONFIGURE_DEPENDS ${FW}/core/src/*.c)
 add_library(exemplar_fw_core_m4 STATIC ${core_sources})
 target_include_directories(exemplar_fw_core_m4 PUBLIC ${FW}/core/include)
 target_compile_options(exemplar_fw_core_m4 PRIVATE ${flags})
