@@ -14,7 +14,6 @@
 
 #define PLAN_BYTES (64u * 1024u) /* each of the two plan buffers: the demo plan is ~50 KB */
 #define TOLERANCE_NM 0.0f        /* same IEEE single-precision arithmetic: bit-identical */
-#define SYS_GET_CMDLINE 0x15
 
 static uint8_t g_plan_a[PLAN_BYTES], g_plan_b[PLAN_BYTES];
 static fw_t g_fw;
@@ -50,16 +49,8 @@ static void print_stat(const char *what, const stat_t *s, uint32_t num, uint32_t
 
 static const char *scenario_path(void)
 {
-    uint32_t block[2];
-    char *p;
-    block[0] = (uint32_t)(uintptr_t)g_cmdline;
-    block[1] = sizeof g_cmdline - 1u;
-    {
-        register uint32_t r0 __asm("r0") = SYS_GET_CMDLINE;
-        register const void *r1 __asm("r1") = block;
-        __asm volatile("bkpt 0xAB" : "+r"(r0) : "r"(r1) : "memory");
-        if (r0 != 0u) return 0;
-    }
+    const char *p;
+    if (sh_cmdline(g_cmdline, sizeof g_cmdline) != 0) return 0;
     p = strrchr(g_cmdline, ' ');
     return p ? p + 1 : g_cmdline;
 }

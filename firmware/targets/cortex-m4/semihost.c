@@ -6,6 +6,7 @@
 #define SYS_CLOSE 0x02
 #define SYS_WRITE0 0x04
 #define SYS_READ 0x06
+#define SYS_GET_CMDLINE 0x15
 #define SYS_EXIT 0x18
 #define ADP_STOPPED_APPLICATION_EXIT 0x20026u
 #define ADP_STOPPED_RUN_TIME_ERROR 0x20023u
@@ -49,6 +50,14 @@ void sh_put_hex32(uint32_t v)
     for (i = 0; i < 8; ++i) b[2 + i] = digits[(v >> (28 - 4 * i)) & 0xFu];
     b[10] = '\0';
     sh_puts(b);
+}
+
+int sh_cmdline(char *buf, uint32_t size)
+{
+    uint32_t block[2];
+    block[0] = (uint32_t)(uintptr_t)buf;
+    block[1] = size;
+    return call(SYS_GET_CMDLINE, block) == 0 ? 0 : -1;
 }
 
 int sh_open_read(const char *path)
