@@ -259,7 +259,7 @@ def test_silent_drive_faults_on_the_third_cycle_naming_it(out):
 def test_drive_error_faults_naming_it_and_reset_clears_it(out):
     r = scenario(out, "error")
     f = r["fault"]
-    assert f["state"] == State.FAULT and f["fault_bits"] == Fault.ABORTED and f["fault_node"] == 12  # l_shoulder_roll
+    assert f["state"] == State.FAULT and f["fault_bits"] == Fault.DRIVE and f["fault_node"] == 12  # drive, l_shoulder_roll
     assert f["last_command_sequence"] == r["arm"]["last_command_sequence"]  # not the host's command
     assert "drive l_shoulder_roll (node 12) reports error_bits 0x2 in its HEARTBEAT" in fw_counters(out, "error")["text"]
     assert r["reset"]["state"] == State.IDLE and r["reset"]["fault_bits"] == 0 and r["reset"]["fault_node"] == 0
