@@ -136,15 +136,15 @@ def test_the_groups_are_named_as_in_the_header():
 
 def test_the_generator_reads_new_codes_generically(tmp_path):
     h = tmp_path / "codes.h"
-    h.write_text(HEADER.read_text().replace("#endif", "#define FW_FAULT_DRIVE (1u << 7) /* a drive reported an error */\n"
+    h.write_text(HEADER.read_text().replace("#endif", "#define FW_FAULT_NEW_TEST_BIT (1u << 15) /* a bit no header has yet */\n"
                                                       "typedef enum { FW_SIDE_LEFT = 0, FW_SIDE_RIGHT } fw_side_t;\n#endif"))
     out = tmp_path / "codes.py"
     r = subprocess.run([sys.executable, str(GEN), str(h), str(out)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     ns: dict = {}
     exec(out.read_text(), ns)
-    assert ns["Fault"].DRIVE == 128 and ns["FW_FAULT_DRIVE"] == 128 and ns["Side"].RIGHT == 1
-    assert ns["COMMENTS"]["FW_FAULT_DRIVE"] == "a drive reported an error"
+    assert ns["Fault"].NEW_TEST_BIT == 1 << 15 and ns["FW_FAULT_NEW_TEST_BIT"] == 1 << 15 and ns["Side"].RIGHT == 1
+    assert ns["COMMENTS"]["FW_FAULT_NEW_TEST_BIT"] == "a bit no header has yet"
     bad = tmp_path / "bad.h"
     bad.write_text("#define FW_X_Y sizeof(int)\n")
     r = subprocess.run([sys.executable, str(GEN), str(bad), str(tmp_path / "bad.py")], capture_output=True, text=True)
