@@ -12,9 +12,9 @@
 #include "sim_world.hpp"
 #include "state_publisher.hpp"
 
-#include "exemplar/plan_pipeline.hpp"
-#include "exemplar/problem_json.hpp"
-#include "exemplar/robot.hpp"
+#include "exemplar/planner/plan_pipeline.hpp"
+#include "exemplar/planner/problem_json.hpp"
+#include "exemplar/robot/robot_model.hpp"
 
 #include <atomic>
 #include <ctime>

@@ -5,7 +5,7 @@
 #pragma once
 
 #include "box_prism.hpp"
-#include "exemplar/scene.hpp"
+#include "exemplar/common/scene.hpp"
 
 #include <ode/ode.h>
 

@@ -4,7 +4,7 @@
 // origin at the COM, x and y the polygon's planar axes, z the tumble axis.
 #pragma once
 
-#include "exemplar/demonstration.hpp"
+#include "exemplar/common/demonstration.hpp"
 
 #include <Eigen/Core>
 

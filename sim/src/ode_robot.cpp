@@ -38,8 +38,9 @@ dGeomID make_geom(const CollisionShape& s) {
     case CollisionShape::Kind::Sphere: return dCreateSphere(nullptr, s.radius);
     case CollisionShape::Kind::Box: return dCreateBox(nullptr, s.box_size.x(), s.box_size.y(), s.box_size.z());
     case CollisionShape::Kind::Cylinder: return dCreateCylinder(nullptr, s.radius, s.length);
+    case CollisionShape::Kind::Other: break;  // refused by check_simulable (sim_inputs.cpp)
   }
-  return nullptr;
+  throw std::runtime_error("robot: only sphere, box and cylinder collisions are simulated");
 }
 
 }  // namespace

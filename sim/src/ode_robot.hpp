@@ -6,7 +6,7 @@
 // the hand spheres are found on r_hand (hand 0) and l_hand (hand 1).
 #pragma once
 
-#include "robot_description.hpp"
+#include "exemplar/common/robot_description.hpp"
 
 #include <ode/ode.h>
 

@@ -1,9 +1,8 @@
 // load_inputs: robot, scene, target, scenario and the initial posture.
 #include "sim_inputs.hpp"
 
-#include "exemplar/plan_table.hpp"
-#include "exemplar/problem_json.hpp"
-#include "exemplar/robot.hpp"
+#include "exemplar/common/plan_table.hpp"
+#include "exemplar/common/json_fields.hpp"
 
 #include <stdexcept>
 
@@ -24,12 +23,24 @@ Eigen::VectorXd plan_initial_posture(const std::string& plan_path, const std::st
   return q;
 }
 
+void check_simulable(const RobotDescription& robot, const std::string& urdf_path) {
+  const std::string where = "robot '" + urdf_path + "'";
+  if (!robot.fixed_joints.empty())
+    throw std::runtime_error(where + ": joint '" + robot.fixed_joints.front() +
+                             "' is not revolute (the simulator drives revolute joints only)");
+  for (size_t i = 0; i < robot.links.size(); ++i) {
+    const LinkDescription& l = robot.links[i];
+    if (i > 0 && !(l.mass > 0)) throw std::runtime_error(where + ": link '" + l.name + "' has no mass");
+    for (const CollisionShape& c : l.collisions)
+      if (c.kind == CollisionShape::Kind::Other)
+        throw std::runtime_error(where + " link '" + l.name + "': only sphere, box and cylinder collisions are simulated");
+  }
+}
+
 SimInputs load_inputs(const InputPaths& paths) {
   SimInputs in;
-  const RobotModel model = RobotModel::load(paths.robot);
-  std::vector<std::string> order;
-  for (const JointInfo& j : model.joints()) order.push_back(j.name);
-  in.robot = RobotDescription::load(paths.robot, order);
+  in.robot = RobotDescription::load(paths.robot);
+  check_simulable(in.robot, paths.robot);
   in.scene = Scene::load(paths.scene);
   try {
     in.target = parse_target(read_json_file(paths.target));
@@ -41,7 +52,7 @@ SimInputs load_inputs(const InputPaths& paths) {
     in.q0 = plan_initial_posture(paths.plan, paths.robot, in.robot.dof());
     in.q0_source = "plan " + paths.plan + " q[0]";
   } else {
-    in.q0 = in.scene.home_pose(model);
+    in.q0 = in.scene.home_pose(in.robot);
     in.q0_source = "scene home pose";
   }
   return in;

@@ -10,8 +10,8 @@
 #include "scenario.hpp"
 #include "table.hpp"
 
-#include "exemplar/demonstration.hpp"
-#include "exemplar/scene.hpp"
+#include "exemplar/common/demonstration.hpp"
+#include "exemplar/common/scene.hpp"
 
 #include <ode/ode.h>
 

@@ -4,7 +4,7 @@
 // and 0.70 m to either side of it along y, 0.05 m thick.
 #pragma once
 
-#include "exemplar/scene.hpp"
+#include "exemplar/common/scene.hpp"
 
 #include <ode/ode.h>
 

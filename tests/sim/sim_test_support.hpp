@@ -7,7 +7,7 @@
 #include "sim_inputs.hpp"
 #include "sim_world.hpp"
 
-#include "exemplar/robot.hpp"
+#include "exemplar/robot/robot_model.hpp"
 
 #include <string>
 

@@ -13,8 +13,8 @@
 #include "sim_test_support.hpp"
 
 #include "encoders.hpp"
-#include "exemplar/plan_pipeline.hpp"
-#include "exemplar/problem_json.hpp"
+#include "exemplar/planner/plan_pipeline.hpp"
+#include "exemplar/planner/problem_json.hpp"
 
 #include <gtest/gtest.h>
 

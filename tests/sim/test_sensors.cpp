@@ -2,8 +2,8 @@
 // system's 60 Hz schedule, 20 ms latency, noise level and seeding, and the
 // ground truth's hand contact forces (Newton's third law against the box).
 #include "encoders.hpp"
-#include "exemplar/plan_pipeline.hpp"
-#include "exemplar/problem_json.hpp"
+#include "exemplar/planner/plan_pipeline.hpp"
+#include "exemplar/planner/problem_json.hpp"
 #include "ground_truth.hpp"
 #include "sim_test_support.hpp"
 #include "vision.hpp"

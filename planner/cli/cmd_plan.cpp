@@ -1,0 +1,140 @@
+// exemplar-plan plan: demonstration + target -> plan table (+ report), and
+// exemplar-plan inspect: a plan table's header, checks and samples.
+#include "cli_util.hpp"
+#include "commands.hpp"
+#include "exemplar/planner/plan_pipeline.hpp"
+#include "exemplar/planner/plan_report.hpp"
+#include "exemplar/planner/problem_json.hpp"
+
+#include <sys/stat.h>
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+namespace exemplar::cli {
+
+namespace {
+
+struct PlanArgs {
+  std::string demo, target, out, report;
+  std::string robot = EXEMPLAR_DATA "/robot/humanoid.urdf";
+  std::string scene = EXEMPLAR_DATA "/scene.json";
+  std::string select = "nearest";
+  bool plots = true;
+  PlanOptions options;
+};
+
+void write_report(const std::string& dir, const Plan& plan, const Demonstration& demo, const Target& target,
+                  const RobotModel& robot, const Scene& scene, Select select, bool plots) {
+  mkdir(dir.c_str(), 0777);
+  const Json summary = plan_summary_json(plan, robot);
+  write_json(summary, dir + "/summary.json");
+  write_json(regions_json(plan.problem, plan.regions, select),
+             dir + "/regions.json");
+  write_json(plan_forces_json(plan, demo, target, scene.gravity), dir + "/forces.json");
+  write_json(plan_joints_json(plan, robot), dir + "/joints.json");
+  if (!plots) {
+    std::fprintf(stderr, "report: %s/{summary,regions,forces,joints}.json (no plots)\n", dir.c_str());
+    return;
+  }
+  run_python_module("exemplar.plot_regions", {dir + "/regions.json", dir + "/regions.png"});
+  run_python_module("exemplar.plot_forces", {dir + "/forces.json", dir + "/fig3-forces.png"});
+  run_python_module("exemplar.plot_joints", {dir + "/joints.json", dir + "/joints.png"});
+  std::fprintf(stderr, "report: %s/{summary.json, regions.png, fig3-forces.png, joints.png}\n", dir.c_str());
+}
+
+// Parses a file; errors inside it name the file before the field.
+template <class Parse>
+auto parse_file(const std::string& path, Parse parse) {
+  try {
+    return parse(read_json_file(path));
+  } catch (const InputError& e) {
+    if (e.field() == path) throw;
+    throw InputError(path + ": " + e.field(), e.message());
+  }
+}
+
+int run_plan(const PlanArgs& a) {
+  const Demonstration demo = parse_file(a.demo, parse_demonstration);
+  const Target target = parse_file(a.target, parse_target);
+  const RobotModel robot = RobotModel::load(a.robot);
+  const Scene scene = Scene::load(a.scene);
+  PlanOptions opt = a.options;
+  opt.select = a.select == "center" ? Select::Center : Select::Nearest;
+
+  std::fprintf(stderr, "planning %s -> %s on %s (%zu joints)\n", a.demo.c_str(), a.target.c_str(),
+               robot.name().c_str(), robot.dof());
+  const Plan plan = make_plan(demo, target, robot, scene, opt);
+  write_plan_file(a.out, plan.bytes);
+
+  for (size_t c = 0; c < plan.regions.contacts.size(); ++c) {
+    const ContactRegion& r = plan.regions.contacts[c];
+    std::fprintf(stderr, "  contact %-8s %s hand, edge %d u=%.3f (%.3f, %.3f) m\n", r.name.c_str(),
+                 plan.hand_of[c] == 0 ? "right" : "left", r.chosen->edge, r.chosen->u, r.chosen->point.x(),
+                 r.chosen->point.y());
+  }
+  std::fprintf(stderr, "  Eq 13: psi %.4f phi %.4f; critical point at %.3f s (demo %.3f s)\n", plan.retiming.psi,
+               plan.retiming.phi, plan.target.t_critical, plan.example.t_critical);
+  double total = 0;
+  std::fprintf(stderr, "  stages:");
+  for (const auto& [name, ms] : plan.stage_ms) {
+    std::fprintf(stderr, " %s %.1f ms,", name.c_str(), ms);
+    total += ms;
+  }
+  std::fprintf(stderr, " total %.1f ms\n", total);
+  std::fprintf(stderr, "wrote %s: %zu samples at %.0f Hz, %zu channels, %zu bytes\n", a.out.c_str(),
+               static_cast<size_t>(plan.table.samples.rows()), 1e6 / plan.table.period_us,
+               plan.table.channels.size(), plan.bytes.size());
+  if (!a.report.empty()) write_report(a.report, plan, demo, target, robot, scene, opt.select, a.plots);
+  return 0;
+}
+
+}  // namespace
+
+Runner add_plan_command(CLI::App& app) {
+  auto a = std::make_shared<PlanArgs>();
+  CLI::App* cmd = app.add_subcommand("plan", "Adapt a demonstration to a target: regions, Eq 13, forces, IK, plan table");
+  cmd->add_option("DEMO", a->demo, "Demonstration JSON (docs/demonstration-format.md)")->required();
+  cmd->add_option("TARGET", a->target, "Target object JSON")->required();
+  cmd->add_option("-o,--output", a->out, "Plan table to write (docs/plan-format.md)")->required();
+  cmd->add_option("--report", a->report, "Folder for summary.json and the plots (Fig 3, joints, regions)");
+  cmd->add_flag("--no-plots{false}", a->plots, "With --report: the JSON documents only (the plots take ~3 s)");
+  cmd->add_option("--robot", a->robot, "Robot URDF")->capture_default_str();
+  cmd->add_option("--scene", a->scene, "Scene JSON")->capture_default_str();
+  cmd->add_option("--rate", a->options.rate_hz, "Table sample rate (Hz)")->check(CLI::Range(50.0, 1000.0))->capture_default_str();
+  cmd->add_option("--mu-factor", a->options.mu_factor, "Conservative hand friction factor")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--beta", a->options.beta, "Region quality parameter in (0, 1]")->check(CLI::Range(1e-6, 1.0))->capture_default_str();
+  cmd->add_option("--select", a->select, "Contact choice: nearest or center")->check(CLI::IsMember({"nearest", "center"}));
+  cmd->add_option("--preload", a->options.preload_n, "Least normal force of every active hand, N")
+      ->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  cmd->add_flag("--arm-clearance,!--no-arm-clearance", a->options.arm_clearance,
+                "IK keeps the arms 1 cm out of the box (default on)");
+  cmd->add_flag("--quasistatic{false}", a->options.box_dynamics,
+                "Forces only hold the box (Sec 3.4), without its inertia along the retimed motion");
+  cmd->add_flag("--rolling-hands{false}", a->options.carry_hands,
+                "IK leaves the active hands' orientation free (their spheres roll on the box)");
+  cmd->add_option("--carry-weight", a->options.carry_weight,
+                  "IK weight on an active hand turning with the box (rad^-2)")->check(CLI::Range(0.0, 1e4))->capture_default_str();
+  return [cmd, a]() { return *cmd ? run_plan(*a) : -1; };
+}
+
+Runner add_inspect_command(CLI::App& app) {
+  auto path = std::make_shared<std::string>();
+  auto robot = std::make_shared<std::string>();
+  auto csv = std::make_shared<bool>(false);
+  CLI::App* cmd = app.add_subcommand("inspect", "Header, checks and samples of a plan table");
+  cmd->add_option("PLAN", *path, "Plan table")->required();
+  cmd->add_flag("--csv", *csv, "Dump every channel as CSV instead");
+  cmd->add_option("--robot", *robot, "Also check the plan was made for this URDF");
+  return [cmd, path, robot, csv]() {
+    if (!*cmd) return -1;
+    const std::vector<uint8_t> bytes = read_plan_file(*path);
+    const uint32_t identity = robot->empty() ? 0 : RobotModel::load(*robot).identity();
+    std::cout << inspect_plan(bytes, *csv, identity);
+    return check_plan(bytes, identity).ok() ? 0 : 2;
+  };
+}
+
+}  // namespace exemplar::cli

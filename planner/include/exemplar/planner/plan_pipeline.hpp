@@ -1,0 +1,150 @@
+// The whole offline plan (Sec 3.4 and the Appendix), one function per stage
+// over one Plan: regions -> retimed object motion (Eq 13) and contact windows
+// -> contact forces over time -> arm motion (IK) -> feedforward torques
+// (inverse dynamics + J^T f) and their limits -> the binary plan table.
+// make_plan runs the stages in that order; every tuning constant is a
+// PlanOptions field, its unit at the end of its name.
+#pragma once
+
+#include "exemplar/common/demonstration.hpp"
+#include "exemplar/common/plan_table.hpp"
+#include "exemplar/common/scene.hpp"
+#include "exemplar/planner/contact_forces.hpp"
+#include "exemplar/planner/regions.hpp"
+#include "exemplar/planner/retime.hpp"
+#include "exemplar/robot/arm_ik.hpp"
+#include "exemplar/robot/robot_model.hpp"
+
+#include <Eigen/Core>
+
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace exemplar {
+
+struct PlanOptions {
+  double rate_hz = 100;         // table sample rate
+  // Conservative hand friction = mu_factor * mu_hand. The force LP puts hand
+  // forces on that cone's edge; in closed loop at 0.8 the press hand's lateral
+  // force then took it past the true cone (slid 1.1 cm on box-30x52); 0.65 leaves room.
+  double mu_factor = 0.65;
+  double beta = 0.5;            // region quality
+  Select select = Select::Nearest;
+  double approach_clearance_m = 0.06;  // hand stand-off from its contact while inactive
+  double approach_time_s = 0.4;        // time to close that stand-off before activation
+  double contact_lead_s = 0.1;         // a plan's contact opens this much before the demonstrated one
+  // force/torque ratio uses |tau| >= this * m g ell (dimensionless). It bounds the box servo's
+  // authority where the planned hand torque crosses zero (the critical point):
+  // at 0.05 a 1 deg error there swung the force scale from 0 to 2 within 20 ms
+  // in closed loop (box-wide), and the hands let go and slapped back at 86 N.
+  double torque_floor = 0.25;
+  // Keep the arm capsules 1 cm out of the box in the IK (without it the left
+  // forearm passes 63 mm through box-30x52 and the simulator's arm-box
+  // contacts keep the press hand off the box).
+  bool arm_clearance = true;
+  // With arm_clearance, IkOptions::waist_factor (dimensionless). Keeping the
+  // arms clear of the box leans on the waist: at the IK's default factor its
+  // yaw reaches the soft limit zone (0.53 rad mid-tumble on box-30x52) and can
+  // no longer follow a demonstrator's waist.
+  double arm_clearance_waist_factor = 10.0;
+  // Least normal force of every active hand in the plan. With 0 (the pure
+  // optimum) a contact whose force the optimum leaves at zero is not touched:
+  // in closed loop the press hand met the box 0.5 s late, and the push hand
+  // left it after the critical point; 10 N keeps both on (all 7 shipped targets).
+  double preload_n = 10.0;
+  double preload_ramp_s = 0.15;  // the preload rises over this from a contact's activation
+  // The plan's forces also accelerate the box along the retimed motion (its
+  // inertia about the pivot), not only hold it (the paper's quasistatic
+  // Sec 3.4). Measured in closed loop on box-30x52: quasistatic forces leave the
+  // box 1.2 deg behind before the critical point and 3.3 deg ahead at the end.
+  bool box_dynamics = true;
+  // Active hands turn with the box (IkOptions::w_carry) instead of rolling on
+  // it. Measured in closed loop on box-30x52: without it the press hand's
+  // sphere rolled 45 mm along the top face over the tumble.
+  bool carry_hands = true;
+  double carry_weight = 1.0;    // IkOptions::w_carry (at 2 and more prism-pentagon's left wrist exceeds its speed limit)
+  // Joint servo gains from the joints' effective inertia (plan_pipeline.cpp joint_gains).
+  double servo_bandwidth_rad_per_s = 80.0;  // every joint's PD natural frequency
+  double servo_damping = 1.0;               // damping ratio
+  double stiffness_cap_rad = 0.05;          // rad of error that is a joint's whole effort (caps kp)
+  int servo_gain_postures = 30;             // about this many postures of the plan give each joint's least inertia
+  // Box servo (Fig 11), in "weight torques" m g ell of the target: the fallen
+  // box's gravity stiffness is -m g ell at the critical point, so the servo
+  // must exceed it. At 1 m g ell per rad (the first cut) the box ran 1-3 deg
+  // off the plan in closed loop. Its damping is 0.2 s of that stiffness.
+  double box_kp_weight_torques_per_rad = 3.0;
+  double box_kd_weight_torque_s_per_rad = 0.6;
+};
+
+// A plan that cannot be made: `check` names what failed ("ground role",
+// "empty region", "forces", "ik", "joint velocity", "joint torque").
+class PlanError : public std::runtime_error {
+ public:
+  PlanError(std::string check, const std::string& what)
+      : std::runtime_error(check + ": " + what), check_(std::move(check)) {}
+  const std::string& check() const { return check_; }
+
+ private:
+  std::string check_;
+};
+
+// Contact forces of one object along a trajectory.
+struct ForceTrack {
+  const Object* object = nullptr;
+  double mass = 0;
+  std::vector<double> t, theta;              // s, rad
+  std::vector<double> theta_dot, theta_ddot; // rad/s, rad/s^2 (empty: quasistatic forces)
+  double inertia = 0;                        // kg m^2 about the COM (tumble axis)
+  double mu_hand = 0, mu_ground = 0;         // the coefficients the forces were solved with
+  std::vector<std::vector<double>> min_normal;  // N, [sample][contact]: each hand's least normal force
+  std::vector<Vec2> points, normals;         // per contact, object frame
+  std::vector<std::vector<bool>> active;     // [sample][contact]
+  std::vector<ForceSolution> forces;         // per sample
+  double t_critical = 0;                     // s, COM above the pivot
+};
+
+// What a plan is made from.
+struct PlanInputs {
+  const Demonstration& demo;
+  const Target& target;
+  const RobotModel& robot;
+  const Scene& scene;
+};
+
+// The one struct every stage fills in (each stage reads what the earlier ones wrote).
+struct Plan {
+  Problem problem;                             // regions: the region problem
+  RegionResult regions;                        // regions: contact regions and chosen points
+  Retiming retiming;                           // retiming: Eq 13
+  ForceTrack example, target;                  // forces: the demonstration's own (Fig 3 top) and the new plan's
+  std::vector<int> hand_of;                    // retiming: per contact, 0 right, 1 left
+  std::vector<DemoContact> windows;            // retiming: the plan's contact windows (contact_lead_s earlier)
+  std::vector<double> theta_dot;               // retiming: target rotation rate per plan sample
+  std::vector<HandTargets> hand_targets;       // arm motion: the IK's targets per sample
+  Eigen::MatrixXd q, qd, qdd, tau_id, tau_contact;  // arm motion, dynamics: samples x dof
+  Eigen::MatrixXd hand_force;                  // dynamics: samples x 6, world (right xyz, left xyz)
+  std::vector<double> ratio[2];                // dynamics: |f_h| / |box torque| (floored)
+  PlanTable table;                             // table
+  std::vector<uint8_t> bytes;                  // table: encoded
+  std::vector<double> quant_error;             // table: per channel, max |decoded - value|
+  std::vector<std::pair<std::string, double>> stage_ms;  // make_plan: wall time per stage
+};
+
+// The stages, in make_plan's order. Each throws InputError for bad input and
+// PlanError when no plan exists.
+namespace plan_stage {
+void regions(const PlanInputs& in, const PlanOptions& opt, Plan& plan);     // Eqs 1-12; the chosen contacts
+void retiming(const PlanInputs& in, const PlanOptions& opt, Plan& plan);    // Eq 13 on the plan grid; contact windows
+void forces(const PlanInputs& in, const PlanOptions& opt, Plan& plan);      // the demonstration's and the plan's
+void arm_motion(const PlanInputs& in, const PlanOptions& opt, Plan& plan);  // hand targets -> IK -> q, qd, qdd
+void dynamics(const PlanInputs& in, const PlanOptions& opt, Plan& plan);    // tau_id, tau_contact, ratios; limits
+void table(const PlanInputs& in, const PlanOptions& opt, Plan& plan);       // gains, channels, encoded bytes
+}  // namespace plan_stage
+
+// All stages. Throws InputError for bad input and PlanError when no plan exists.
+Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel& robot, const Scene& scene,
+               const PlanOptions& options = {});
+
+}  // namespace exemplar

@@ -1,0 +1,457 @@
+// The offline planning pipeline: from a demonstration and a target object to a
+// validated plan table, one function per stage over one Plan (plan_pipeline.hpp).
+#include "exemplar/planner/plan_pipeline.hpp"
+
+#include "exemplar/common/geometry.hpp"
+#include "exemplar/planner/problem_json.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace exemplar {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string at_time(double t) {
+  std::ostringstream s;
+  s.precision(3);
+  s << std::fixed << "t = " << t << " s";
+  return s.str();
+}
+
+// Forces along a trajectory; a sample with no solution names its time.
+// The preload of a contact rises over `preload_ramp` s from its activation
+// (smoothstep), so that a hand arriving at the surface is not met by a force
+// step: measured on prism-pentagon, a 10 N step as the press hand touched
+// gave a 69 N impact.
+void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, double preload = 0.0,
+                 double preload_ramp = 0.0) {
+  tr.forces.clear();
+  tr.min_normal.clear();
+  tr.mu_hand = mu;
+  tr.mu_ground = mu_ground;
+  std::vector<double> since(tr.points.size(), -1.0);  // activation time per contact (< 0: inactive)
+  for (size_t k = 0; k < tr.t.size(); ++k) {
+    ForceProblem fp;
+    fp.object = tr.object;
+    fp.mass = tr.mass;
+    fp.gravity = gravity;
+    fp.rotation = tr.theta[k];
+    fp.mu_hand = mu;
+    fp.mu_ground = mu_ground;
+    fp.min_normal = preload;
+    if (!tr.theta_ddot.empty()) {
+      fp.omega = tr.theta_dot[k];
+      fp.alpha = tr.theta_ddot[k];
+      fp.inertia = tr.inertia;
+    }
+    for (size_t c = 0; c < tr.points.size(); ++c) {
+      const bool on = tr.active[k][c];
+      if (!on) since[c] = -1.0;
+      else if (since[c] < 0) since[c] = k == 0 ? tr.t[k] - preload_ramp : tr.t[k];  // active from the start: no ramp
+      double pre = preload;
+      if (on && preload_ramp > 0) {
+        const double s = std::clamp((tr.t[k] - since[c]) / preload_ramp, 0.0, 1.0);
+        pre *= s * s * (3 - 2 * s);
+      }
+      fp.hands.push_back({tr.points[c], tr.normals[c], on, pre});
+    }
+    tr.min_normal.emplace_back();
+    for (const HandContact& h : fp.hands) tr.min_normal.back().push_back(h.active ? h.min_normal : 0.0);
+    try {
+      tr.forces.push_back(solve_contact_forces(fp));
+    } catch (const ForceError& e) {
+      throw PlanError("forces", std::string("force optimisation infeasible at ") + at_time(tr.t[k]) + ": " + e.what());
+    }
+  }
+  // Critical point: the COM angle crosses pi/2.
+  const double a = com_angle(*tr.object);
+  tr.t_critical = tr.t.back();
+  for (size_t k = 1; k < tr.t.size(); ++k)
+    if (a + tr.theta[k - 1] < M_PI / 2 && a + tr.theta[k] >= M_PI / 2) {
+      const double f = (M_PI / 2 - a - tr.theta[k - 1]) / (tr.theta[k] - tr.theta[k - 1]);
+      tr.t_critical = tr.t[k - 1] + f * (tr.t[k] - tr.t[k - 1]);
+      break;
+    }
+}
+
+bool is_active(const DemoContact& c, double t) { return t >= c.t_on && t <= c.t_off; }
+
+// Stand-off of an inactive hand: 0 in its active window, rising to `approach_clearance_m`
+// within `approach_time_s` of it along a quintic (C2: no acceleration step
+// for the inverse dynamics to turn into a torque spike).
+double standoff(const DemoContact& c, double t, const PlanOptions& o) {
+  const double gap = t < c.t_on ? c.t_on - t : (t > c.t_off ? t - c.t_off : 0.0);
+  const double s = std::clamp(gap / o.approach_time_s, 0.0, 1.0);
+  return o.approach_clearance_m * s * s * s * (10 + s * (6 * s - 15));
+}
+
+// The box rotated by theta as outward half-spaces (n, d) in the world, n.x <= d
+// inside: its side faces and its two end caps.
+std::vector<Eigen::Vector4d> box_obstacle(const Object& obj, double depth, double theta, const Scene& scene) {
+  std::vector<Eigen::Vector4d> box;
+  for (size_t e = 0; e < obj.edge_count(); ++e) {
+    const int edge = static_cast<int>(e);
+    const Eigen::Vector3d nw = scene.dir_to_world(-rotate(obj.inward_normal(edge), theta));
+    const Eigen::Vector3d on = scene.to_world(rotate(obj.edge_start(edge) - obj.pivot(), theta), 0.0);
+    box.emplace_back(nw.x(), nw.y(), nw.z(), nw.dot(on));
+  }
+  for (double side : {1.0, -1.0}) {
+    const Eigen::Vector3d nw = side * scene.axis;
+    box.emplace_back(nw.x(), nw.y(), nw.z(), nw.dot(scene.pivot) + 0.5 * depth);
+  }
+  return box;
+}
+
+// Central differences (second-order one-sided at the ends) along the rows.
+Eigen::MatrixXd differentiate(const Eigen::MatrixXd& x, double dt) {
+  const Eigen::Index n = x.rows();
+  Eigen::MatrixXd d(n, x.cols());
+  for (Eigen::Index k = 1; k + 1 < n; ++k) d.row(k) = (x.row(k + 1) - x.row(k - 1)) / (2 * dt);
+  d.row(0) = (-3 * x.row(0) + 4 * x.row(1) - x.row(2)) / (2 * dt);
+  d.row(n - 1) = (3 * x.row(n - 1) - 4 * x.row(n - 2) + x.row(n - 3)) / (2 * dt);
+  return d;
+}
+
+// Low-gain joint PD (Fig 11) by joint group.
+// Joint PD gains of the plan table from each joint's effective inertia, so that
+// every joint servo has the same bandwidth: I_j = 1 / (M^-1)_jj, the smallest
+// over the plan's postures (M from the inverse dynamics), kp = w^2 I_j,
+// kd = 2 zeta w I_j, with kp capped so that `stiffness_cap_rad` of error is the
+// joint's whole effort. Why: fixed per-group gains (the first cut) were either
+// too soft (the hands lagged 14 mm and slid 1.8 cm on box-30x52) or, doubled
+// again, rang at 100 Hz on r_shoulder_yaw (its inertia is a tenth of the
+// shoulder pitch's) into its torque limit. h kd / I = 2 zeta w h stays far
+// below the 1 kHz sampled-damping limit of 2 (0.08 at w = 40 rad/s).
+std::vector<std::pair<float, float>> joint_gains(const RobotModel& robot, const Eigen::MatrixXd& q,
+                                                 const PlanOptions& opt) {
+  const Eigen::Index dof = static_cast<Eigen::Index>(robot.dof());
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(dof);
+  Eigen::VectorXd inertia = Eigen::VectorXd::Constant(dof, std::numeric_limits<double>::infinity());
+  const Eigen::Index step = std::max<Eigen::Index>(1, q.rows() / opt.servo_gain_postures);
+  for (Eigen::Index k = 0; k < q.rows(); k += step) {
+    const Eigen::VectorXd qk = q.row(k).transpose();
+    const Eigen::VectorXd gravity = robot.inverse_dynamics(qk, zero, zero);
+    Eigen::MatrixXd M(dof, dof);
+    for (Eigen::Index i = 0; i < dof; ++i) M.col(i) = robot.inverse_dynamics(qk, zero, Eigen::VectorXd::Unit(dof, i)) - gravity;
+    const Eigen::VectorXd minv = M.inverse().diagonal();
+    for (Eigen::Index j = 0; j < dof; ++j) inertia(j) = std::min(inertia(j), 1.0 / minv(j));
+  }
+  std::vector<std::pair<float, float>> out;
+  const double w = opt.servo_bandwidth_rad_per_s, zeta = opt.servo_damping;
+  for (Eigen::Index j = 0; j < dof; ++j) {
+    const double effort = robot.joints()[static_cast<size_t>(j)].effort;
+    const double kp = std::min(w * w * inertia(j), effort / opt.stiffness_cap_rad);
+    const double kd = 2 * zeta * std::sqrt(kp * inertia(j));
+    out.emplace_back(static_cast<float>(kp), static_cast<float>(kd));
+  }
+  return out;
+}
+
+// The demonstrator's joints resampled at the plan times, in the robot's order.
+std::vector<Eigen::VectorXd> reference_joints(const Demonstration& d, const RobotModel& robot,
+                                              const std::vector<double>& times, const Eigen::VectorXd& home) {
+  std::vector<int> map(robot.dof(), -1);
+  for (size_t k = 0; k < d.joint_names.size(); ++k) {
+    const int j = robot.joint_index(d.joint_names[k]);
+    if (j < 0) throw InputError("joints.names[" + std::to_string(k) + "]", "the robot has no joint '" + d.joint_names[k] + "'");
+    map[static_cast<size_t>(j)] = static_cast<int>(k);
+  }
+  std::vector<Eigen::VectorXd> out;
+  const double t0 = d.t.front();
+  for (double t : times) {
+    const double x = (t - t0) * d.joint_rate;
+    const size_t i = std::min(static_cast<size_t>(std::max(0.0, std::floor(x))), d.joint_q.size() - 1);
+    const size_t i1 = std::min(i + 1, d.joint_q.size() - 1);
+    const double f = std::clamp(x - static_cast<double>(i), 0.0, 1.0);
+    Eigen::VectorXd q = home;
+    for (size_t j = 0; j < robot.dof(); ++j)
+      if (map[j] >= 0) {
+        const size_t k = static_cast<size_t>(map[j]);
+        q(static_cast<Eigen::Index>(j)) = (1 - f) * d.joint_q[i][k] + f * d.joint_q[i1][k];
+      }
+    out.push_back(q);
+  }
+  return out;
+}
+
+}  // namespace
+
+// 1. Regions and contacts (Eqs 1-12).
+void plan_stage::regions(const PlanInputs& in, const PlanOptions& opt, Plan& plan) {
+  plan.problem = region_problem(in.demo, in.target, opt.beta);
+  {
+    const RegionPlanner planner(plan.problem);
+    plan.regions = planner.regions(opt.select);
+  }
+  if (plan.regions.ground_beta && *plan.regions.ground_beta < opt.beta) {
+    std::ostringstream s;
+    s << "the target's ground contact cannot play the example's ground role (beta " << *plan.regions.ground_beta
+      << " < " << opt.beta << ")";
+    throw PlanError("ground role", s.str());
+  }
+  for (const ContactRegion& r : plan.regions.contacts)
+    if (!r.chosen) throw PlanError("empty region", "no point of the target can play the role of contact '" + r.name + "'");
+}
+
+// 2. Retiming (Eq 13) on the plan's time grid, the chosen contacts, and the
+// plan's contact windows.
+void plan_stage::retiming(const PlanInputs& in, const PlanOptions& opt, Plan& plan) {
+  const Demonstration& demo = in.demo;
+  const Target& target = in.target;
+  const double t0 = demo.t.front(), T = demo.t.back() - t0;
+  plan.retiming = make_retiming(demo.object.shape, target.object.shape, t0, T);
+  Trajectory demo_traj{demo.t, demo.theta};
+  const double dt = 1.0 / opt.rate_hz;
+  const size_t n = static_cast<size_t>(std::llround(T * opt.rate_hz)) + 1;
+  ForceTrack& tg = plan.target;
+  tg.object = &plan.problem.target;
+  tg.mass = target.object.mass;
+  for (size_t k = 0; k < n; ++k) {
+    const double t = std::min(t0 + static_cast<double>(k) * dt, demo.t.back());
+    const RetimedSample s = retime(plan.retiming, t, demo_traj.at(t), demo_traj.rate(t));
+    tg.t.push_back(t);
+    tg.theta.push_back(std::clamp(s.theta, 0.0, target.object.shape.tumble_angle));
+    plan.theta_dot.push_back(s.theta_dot);
+  }
+  for (size_t c = 0; c < demo.contacts.size(); ++c) {
+    const Chosen& ch = *plan.regions.contacts[c].chosen;
+    tg.points.push_back(ch.point);
+    tg.normals.push_back(plan.problem.target.inward_normal(ch.edge));
+    plan.hand_of.push_back(demo.contacts[c].hand);
+  }
+  // The plan's contact windows: each opens `contact_lead_s` before the
+  // demonstrated one (not before the start), so the hand is on the surface and
+  // pressing its preload when the demonstration says it touches. Measured in
+  // closed loop: with the windows as demonstrated, the press hand met the box
+  // 50-60 ms late (a 'left surface' failure on box-wide) and hit it at 55 N.
+  plan.windows = demo.contacts;
+  for (DemoContact& c : plan.windows) c.t_on = std::max(demo.t.front(), c.t_on - opt.contact_lead_s);
+  for (double t : tg.t) {
+    std::vector<bool> a;
+    for (const DemoContact& c : plan.windows) a.push_back(is_active(c, t));
+    tg.active.push_back(a);
+  }
+}
+
+// 3. Contact forces: the demonstration's own (Fig 3 top) and the plan's.
+void plan_stage::forces(const PlanInputs& in, const PlanOptions& opt, Plan& plan) {
+  const Demonstration& demo = in.demo;
+  const double g = in.scene.gravity;
+  const double mu_hand = in.target.mu_hand.value_or(demo.mu_hand);
+  const double mu_ground = in.target.mu_ground.value_or(demo.mu_ground);
+  ForceTrack& ex = plan.example;
+  ex.object = &plan.problem.example;
+  ex.mass = demo.object.mass;
+  ex.t = demo.t;
+  ex.theta = demo.theta;
+  for (const DemoContact& c : demo.contacts) {
+    ex.points.push_back(demo.object.shape.point_on_edge(c.edge, c.u));
+    ex.normals.push_back(demo.object.shape.inward_normal(c.edge));
+  }
+  for (double t : ex.t) {
+    std::vector<bool> a;
+    for (const DemoContact& c : demo.contacts) a.push_back(is_active(c, t));
+    ex.active.push_back(a);
+  }
+  try {
+    solve_track(ex, opt.mu_factor * demo.mu_hand, demo.mu_ground, g);
+  } catch (const PlanError& e) {
+    throw InputError("trajectory", std::string("the demonstration itself is not in equilibrium: ") + e.what());
+  }
+  ForceTrack& tg = plan.target;
+  const size_t n = tg.t.size();
+  if (opt.box_dynamics) {
+    // Rates from the retiming; accelerations by central differences on the grid.
+    const double dt = 1.0 / opt.rate_hz;
+    tg.theta_dot = plan.theta_dot;
+    tg.theta_ddot.assign(n, 0.0);
+    for (size_t k = 1; k + 1 < n; ++k) tg.theta_ddot[k] = (tg.theta_dot[k + 1] - tg.theta_dot[k - 1]) / (2 * dt);
+    tg.inertia = planar_inertia(*tg.object, tg.mass);
+  }
+  solve_track(tg, opt.mu_factor * mu_hand, mu_ground, g, opt.preload_n, opt.preload_ramp_s);
+}
+
+// 4. Arm motion: each hand's sphere centre on its contact point (plus stand-off).
+void plan_stage::arm_motion(const PlanInputs& in, const PlanOptions& opt, Plan& plan) {
+  const Demonstration& demo = in.demo;
+  const Target& target = in.target;
+  const RobotModel& robot = in.robot;
+  const Scene& scene = in.scene;
+  const ForceTrack& tg = plan.target;
+  const size_t n = tg.t.size();
+  const double dt = 1.0 / opt.rate_hz;
+  const double depth_scale = target.object.depth / demo.object.depth;
+  const double radius = robot.hand_radius();
+  std::vector<HandTargets>& targets = plan.hand_targets;
+  targets.assign(n, HandTargets{});
+  for (size_t k = 0; k < n; ++k) {
+    for (size_t c = 0; c < demo.contacts.size(); ++c) {
+      const Vec2 rel = rotate(tg.points[c] - tg.object->pivot(), tg.theta[k]);
+      const Vec2 outward = -rotate(tg.normals[c], tg.theta[k]);
+      const double off = radius + standoff(plan.windows[c], tg.t[k], opt);
+      const Eigen::Vector3d p = scene.to_world(rel + off * outward, demo.contacts[c].lateral * depth_scale);
+      const bool carried = opt.carry_hands && is_active(plan.windows[c], tg.t[k]);
+      const Eigen::Vector3d normal = scene.dir_to_world(outward).normalized();
+      if (plan.hand_of[c] == 0) {
+        targets[k].right = p, targets[k].right_active = true, targets[k].right_carried = carried, targets[k].right_normal = normal;
+      } else {
+        targets[k].left = p, targets[k].left_active = true, targets[k].left_carried = carried, targets[k].left_normal = normal;
+      }
+    }
+    // The box at this sample, for the arms to keep out of.
+    if (opt.arm_clearance) targets[k].obstacle = box_obstacle(*tg.object, target.object.depth, tg.theta[k], scene);
+  }
+  const Eigen::VectorXd home = scene.home_pose(robot.description());
+  IkOptions ik_options;
+  ik_options.posture = home;
+  ik_options.w_carry = opt.carry_weight;
+  if (opt.arm_clearance) ik_options.waist_factor = opt.arm_clearance_waist_factor;
+  std::vector<Eigen::VectorXd> qs;
+  try {
+    if (!demo.joint_q.empty()) {
+      const std::vector<Eigen::VectorXd> ref = reference_joints(demo, robot, tg.t, home);
+      qs = ArmIk(robot, ik_options).solve(targets, &ref);
+    } else {
+      qs = ArmIk(robot, ik_options).solve(targets);
+    }
+  } catch (const IkError& e) {
+    throw PlanError("ik", std::string(e.what()) + " (" + at_time(tg.t[std::min(e.sample, n - 1)]) + ")");
+  }
+  const Eigen::Index dof = static_cast<Eigen::Index>(robot.dof());
+  plan.q.resize(static_cast<Eigen::Index>(n), dof);
+  for (size_t k = 0; k < n; ++k) plan.q.row(static_cast<Eigen::Index>(k)) = qs[k].transpose();
+  plan.qd = differentiate(plan.q, dt);
+  plan.qdd = differentiate(plan.qd, dt);
+}
+
+// 5. Feedforward torques: inverse dynamics along the motion, and J^T f; the
+// joints' velocity and torque limits.
+void plan_stage::dynamics(const PlanInputs& in, const PlanOptions& opt, Plan& plan) {
+  const RobotModel& robot = in.robot;
+  const Scene& scene = in.scene;
+  const double g = scene.gravity;
+  const ForceTrack& tg = plan.target;
+  const size_t n = tg.t.size();
+  const Eigen::Index dof = static_cast<Eigen::Index>(robot.dof());
+  plan.tau_id.resize(static_cast<Eigen::Index>(n), dof);
+  plan.tau_contact.resize(static_cast<Eigen::Index>(n), dof);
+  plan.hand_force = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), 6);
+  plan.ratio[0].assign(n, 0.0);
+  plan.ratio[1].assign(n, 0.0);
+  const double tau_floor = opt.torque_floor * tg.mass * g * tg.object->ell;
+  for (size_t k = 0; k < n; ++k) {
+    const Eigen::Index r = static_cast<Eigen::Index>(k);
+    Eigen::Vector3d f[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    for (size_t c = 0; c < in.demo.contacts.size(); ++c)
+      f[plan.hand_of[c]] = scene.dir_to_world(tg.forces[k].hand_force[c]);
+    plan.hand_force.block<1, 3>(r, 0) = f[0].transpose();
+    plan.hand_force.block<1, 3>(r, 3) = f[1].transpose();
+    const Eigen::VectorXd qk = plan.q.row(r).transpose();
+    plan.tau_id.row(r) = robot.inverse_dynamics(qk, plan.qd.row(r).transpose(), plan.qdd.row(r).transpose()).transpose();
+    plan.tau_contact.row(r) = robot.contact_torques(qk, f[0], f[1]).transpose();
+    const double tau = std::max(std::abs(tg.forces[k].hand_torque), tau_floor);
+    for (int h = 0; h < 2; ++h) plan.ratio[h][k] = f[h].norm() / tau;
+  }
+  const std::vector<JointInfo>& joints = robot.joints();
+  for (Eigen::Index j = 0; j < dof; ++j) {
+    const JointInfo& info = joints[static_cast<size_t>(j)];
+    Eigen::Index k;
+    const double vmax = plan.qd.col(j).cwiseAbs().maxCoeff(&k);
+    if (vmax > info.velocity) {
+      std::ostringstream s;
+      s << info.name << " needs " << vmax << " rad/s at " << at_time(tg.t[static_cast<size_t>(k)]) << " (limit "
+        << info.velocity << ")";
+      throw PlanError("joint velocity", s.str());
+    }
+    const double tmax = (plan.tau_id.col(j) + plan.tau_contact.col(j)).cwiseAbs().maxCoeff(&k);
+    if (tmax > info.effort) {
+      std::ostringstream s;
+      s << info.name << " needs " << tmax << " N m at " << at_time(tg.t[static_cast<size_t>(k)]) << " (limit "
+        << info.effort << ")";
+      throw PlanError("joint torque", s.str());
+    }
+  }
+}
+
+// 6. The table: limits, joint and box servo gains, channels, encoded bytes.
+void plan_stage::table(const PlanInputs& in, const PlanOptions& opt, Plan& plan) {
+  const RobotModel& robot = in.robot;
+  const double g = in.scene.gravity;
+  const ForceTrack& tg = plan.target;
+  const size_t n = tg.t.size();
+  const std::vector<JointInfo>& joints = robot.joints();
+  PlanTable& table = plan.table;
+  table.robot_name = robot.name();
+  table.robot_identity = robot.identity();
+  table.period_us = static_cast<uint32_t>(std::llround(1e6 / opt.rate_hz));
+  const std::vector<std::pair<float, float>> gains = joint_gains(robot, plan.q, opt);
+  for (size_t i = 0; i < joints.size(); ++i) {
+    const JointInfo& j = joints[i];
+    table.lower.push_back(static_cast<float>(j.lower));
+    table.upper.push_back(static_cast<float>(j.upper));
+    table.velocity.push_back(static_cast<float>(j.velocity));
+    table.effort.push_back(static_cast<float>(j.effort));
+    table.kp.push_back(gains[i].first);
+    table.kd.push_back(gains[i].second);
+  }
+  // Box servo (Fig 11): torsional spring and damper in "weight torques".
+  const double weight_torque = tg.mass * g * tg.object->ell;
+  table.box_kp = static_cast<float>(opt.box_kp_weight_torques_per_rad * weight_torque);
+  table.box_kd = static_cast<float>(opt.box_kd_weight_torque_s_per_rad * weight_torque);
+  table.channels = standard_layout(robot.dof());
+  table.samples.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(table.channels.size()));
+  for (size_t c = 0; c < table.channels.size(); ++c) {
+    const PlanChannel& ch = table.channels[c];
+    const Eigen::Index col = static_cast<Eigen::Index>(c), i = ch.index;
+    for (size_t k = 0; k < n; ++k) {
+      const Eigen::Index r = static_cast<Eigen::Index>(k);
+      double v = 0;
+      switch (static_cast<ChannelKind>(ch.kind)) {
+        case ChannelKind::Q: v = plan.q(r, i); break;
+        case ChannelKind::Qd: v = plan.qd(r, i); break;
+        case ChannelKind::TauId: v = plan.tau_id(r, i); break;
+        case ChannelKind::TauContact: v = plan.tau_contact(r, i); break;
+        case ChannelKind::BoxTheta: v = tg.theta[k]; break;
+        case ChannelKind::BoxThetad: v = plan.theta_dot[k]; break;
+        case ChannelKind::HandForce: v = plan.hand_force(r, i); break;
+        case ChannelKind::BoxTorque: v = tg.forces[k].hand_torque; break;
+        case ChannelKind::ForceTorqueRatio: v = plan.ratio[ch.index][k]; break;
+        case ChannelKind::ContactActive: {
+          for (size_t cc = 0; cc < in.demo.contacts.size(); ++cc)
+            if (plan.hand_of[cc] == ch.index && tg.active[k][cc]) v = 1;
+          break;
+        }
+      }
+      table.samples(r, col) = v;
+    }
+  }
+  plan.bytes = encode_plan(table, &plan.quant_error);
+}
+
+Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel& robot, const Scene& scene,
+               const PlanOptions& opt) {
+  using Stage = void (*)(const PlanInputs&, const PlanOptions&, Plan&);
+  static const std::pair<const char*, Stage> kStages[] = {
+      {"regions", plan_stage::regions}, {"retiming", plan_stage::retiming}, {"forces", plan_stage::forces},
+      {"ik", plan_stage::arm_motion},   {"dynamics", plan_stage::dynamics}, {"table", plan_stage::table}};
+  const PlanInputs in{demo, target, robot, scene};
+  Plan plan;
+  auto last = Clock::now();
+  for (const auto& [name, run] : kStages) {
+    run(in, opt, plan);
+    const auto now = Clock::now();
+    plan.stage_ms.emplace_back(name, std::chrono::duration<double, std::milli>(now - last).count());
+    last = now;
+  }
+  return plan;
+}
+
+}  // namespace exemplar

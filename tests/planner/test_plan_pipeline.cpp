@@ -1,0 +1,169 @@
+// The whole plan on the shipped demonstration: every sample in equilibrium and
+// inside its cones, hands on their contact points, joints within limits, the
+// critical point kept in time, the table within its size budget and decodable.
+#include "exemplar/robot/arm_ik.hpp"
+#include "exemplar/planner/plan_pipeline.hpp"
+#include "shipped_fixture.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include <cmath>
+
+using namespace exemplar;
+
+namespace {
+
+const test::Shipped& fx() { return test::shipped(); }
+using test::target_file;
+
+void check_plan(const Plan& plan, const Target& target) {
+  const test::Shipped& f = fx();
+  const size_t n = plan.target.t.size();
+  ASSERT_GT(n, 250u);
+  const double mu = 0.8 * target.mu_hand.value_or(f.demo.mu_hand);
+  for (size_t k = 0; k < n; ++k) {
+    const ForceSolution& s = plan.target.forces[k];
+    EXPECT_LT(s.residual, 1e-6) << "t " << plan.target.t[k];
+    for (size_t c = 0; c < s.normal.size(); ++c) {
+      EXPECT_GE(s.normal[c], -1e-9);
+      EXPECT_LE(std::abs(s.tangential[c]), mu * s.normal[c] + 1e-9);
+      if (!plan.target.active[k][c]) EXPECT_EQ(s.hand_force[c].norm(), 0.0);
+    }
+    // Hands: sphere centre on the contact point pushed out by the radius.
+    const Eigen::VectorXd q = plan.q.row(static_cast<Eigen::Index>(k)).transpose();
+    for (size_t c = 0; c < plan.target.points.size(); ++c) {
+      if (!plan.target.active[k][c]) continue;
+      const Object& o = *plan.target.object;
+      const Vec2 rel = rotate(plan.target.points[c] - o.pivot(), plan.target.theta[k]);
+      const Vec2 out = -rotate(plan.target.normals[c], plan.target.theta[k]);
+      const double lateral = f.demo.contacts[c].lateral * target.object.depth / f.demo.object.depth;
+      const Eigen::Vector3d want = f.scene.to_world(rel + f.robot.hand_radius() * out, lateral);
+      const Hand hand = plan.hand_of[c] == 0 ? Hand::Right : Hand::Left;
+      EXPECT_LT((f.robot.hand_center(q, hand) - want).norm(), 1e-3) << "contact " << c << " t " << plan.target.t[k];
+    }
+    for (size_t j = 0; j < f.robot.dof(); ++j) {
+      const JointInfo& info = f.robot.joints()[j];
+      const Eigen::Index jj = static_cast<Eigen::Index>(j);
+      EXPECT_GE(q(jj), info.lower);
+      EXPECT_LE(q(jj), info.upper);
+      EXPECT_LE(std::abs(plan.qd(static_cast<Eigen::Index>(k), jj)), info.velocity);
+    }
+  }
+  // Eq 13 keeps the critical point at the demonstration's time (to a sample).
+  EXPECT_NEAR(plan.target.t_critical, plan.example.t_critical, 1.0 / 100);
+  EXPECT_NEAR(plan.target.theta.back(), target.object.shape.tumble_angle, 1e-9);
+  EXPECT_LE(plan.bytes.size(), 64u * 1024u);
+  const PlanTable back = decode_plan(plan.bytes, f.robot.identity(), f.robot.dof());
+  EXPECT_EQ(back.samples.rows(), static_cast<Eigen::Index>(n));
+}
+
+}  // namespace
+
+TEST(PlanPipeline, ShippedDemonstrationOntoEveryShippedTarget) {
+  for (const char* name : {"box-30x52.json", "box-tall.json", "box-wide.json", "box-heavy.json", "prism-pentagon.json"}) {
+    SCOPED_TRACE(name);
+    const Target target = target_file(name);
+    const Plan plan = make_plan(fx().demo, target, fx().robot, fx().scene);
+    check_plan(plan, target);
+  }
+}
+
+TEST(PlanPipeline, DemonstrationOntoItselfKeepsItsContactsAndTiming) {
+  Target self;
+  self.object = fx().demo.object;
+  const Plan plan = make_plan(fx().demo, self, fx().robot, fx().scene);
+  check_plan(plan, self);
+  EXPECT_NEAR(plan.retiming.psi, 1.0, 1e-12);
+  EXPECT_NEAR(plan.retiming.phi, 1.0, 1e-12);
+  for (size_t c = 0; c < fx().demo.contacts.size(); ++c) {
+    EXPECT_EQ(plan.regions.contacts[c].chosen->edge, fx().demo.contacts[c].edge);
+    EXPECT_NEAR(plan.regions.contacts[c].chosen->u, fx().demo.contacts[c].u, 1e-12);
+  }
+}
+
+TEST(PlanPipeline, InfeasibleTargetNamesTheFailedCheck) {
+  // A box whose pivot-to-COM angle is 30 degrees: outside the range that admits a plan.
+  Target flat;
+  flat.object.shape = make_object({{0, 0}, {0.6, 0}, {0.6, 0.6 * std::tan(M_PI / 6)}, {0, 0.6 * std::tan(M_PI / 6)}},
+                                  std::nullopt);
+  flat.object.mass = 5;
+  flat.object.depth = 0.3;
+  try {
+    make_plan(fx().demo, flat, fx().robot, fx().scene);
+    FAIL() << "planned an infeasible target";
+  } catch (const PlanError& e) {
+    EXPECT_EQ(e.check(), "ground role") << e.what();
+  }
+}
+
+TEST(PlanPipeline, FollowsTheDemonstratorsJointsWhenTheFileHasThem) {
+  // Demonstrator joints: the home posture with the waist turned 0.25 rad. The IK
+  // must keep the hands on their contacts and lean towards that reference.
+  Demonstration demo = fx().demo;
+  const Eigen::VectorXd home = fx().scene.home_pose(fx().robot.description());
+  for (const JointInfo& j : fx().robot.joints()) demo.joint_names.push_back(j.name);
+  demo.joint_rate = demo.capture_rate;
+  for (size_t k = 0; k < demo.t.size(); ++k) {
+    std::vector<double> q(home.data(), home.data() + home.size());
+    q[0] += 0.25;
+    demo.joint_q.push_back(q);
+  }
+  const Target target = target_file("box-30x52.json");
+  const Plan plain = make_plan(fx().demo, target, fx().robot, fx().scene);
+  const Plan following = make_plan(demo, target, fx().robot, fx().scene);
+  check_plan(following, target);
+  // The hands pin most of the arm; the redundant waist yaw moves towards the
+  // demonstrator's by a good part of the 0.25 rad offset (measured: 0.13 rad
+  // without the arm-box clearance, 0.099 rad with it: the clearance stiffens
+  // the waist's posture weight, plan_pipeline.cpp).
+  const double shift = (following.q.col(0) - plain.q.col(0)).mean();
+  EXPECT_GT(shift, 0.08) << "waist yaw moved by " << shift << " rad towards the demonstrator's";
+  EXPECT_LT(shift, 0.25 + 1e-9);
+}
+
+TEST(PlanPipeline, DemonstratorJointNamesMustExistOnTheRobot) {
+  Demonstration demo = fx().demo;
+  demo.joint_names = {"tail_wag"};
+  demo.joint_rate = 120;
+  demo.joint_q.assign(demo.t.size(), std::vector<double>{0.0});
+  EXPECT_THROW(make_plan(demo, target_file("box-30x52.json"), fx().robot, fx().scene), InputError);
+}
+
+TEST(PlanPipeline, ArmClearanceKeepsTheArmsOutOfTheBox) {
+  // On by default (plan_pipeline.hpp): the arms stay 1 cm out of the box at
+  // every sample while the hands stay on their contacts.
+  PlanOptions opt;
+  ASSERT_TRUE(opt.arm_clearance);
+  const Target target = target_file("box-30x52.json");
+  const Plan plan = make_plan(fx().demo, target, fx().robot, fx().scene, opt);
+  check_plan(plan, target);
+  const Object& o = *plan.target.object;
+  double worst = INFINITY;
+  for (size_t k = 0; k < plan.target.t.size(); ++k) {
+    const auto box = test::box_faces(o, target.object.depth, plan.target.theta[k], fx().scene);
+    worst = std::min(worst, arm_clearance(fx().robot, plan.q.row(static_cast<Eigen::Index>(k)).transpose(), box, 5));
+  }
+  EXPECT_GE(worst, 0.01 - 1e-4) << "m, worst arm clearance from the box over the plan";
+}
+
+TEST(PlanPipeline, PreloadKeepsEveryActiveHandPressingAfterItsRamp) {
+  // The least normal force rises as a smoothstep over preload_ramp from a
+  // contact's activation (a contact active from the start has it at once).
+  PlanOptions opt;
+  opt.preload_n = 2.0;
+  const Target target = target_file("box-30x52.json");
+  const Plan plan = make_plan(fx().demo, target, fx().robot, fx().scene, opt);
+  check_plan(plan, target);
+  for (size_t c = 0; c < plan.target.points.size(); ++c) {
+    double on = -1;
+    for (size_t k = 0; k < plan.target.t.size(); ++k) {
+      if (!plan.target.active[k][c]) { on = -1; continue; }
+      if (on < 0) on = k == 0 ? plan.target.t[k] - opt.preload_ramp_s : plan.target.t[k];
+      const double s = std::clamp((plan.target.t[k] - on) / opt.preload_ramp_s, 0.0, 1.0);
+      EXPECT_GE(plan.target.forces[k].normal[c], opt.preload_n * s * s * (3 - 2 * s) - 1e-9) << "t " << plan.target.t[k];
+      if (s >= 1) EXPECT_GE(plan.target.forces[k].normal[c], opt.preload_n - 1e-9) << "t " << plan.target.t[k];
+    }
+  }
+}
