@@ -1,4 +1,4 @@
-// The plan table writer, its validating reader and `inspect`: the host side of the
+// The plan table writer, its validating reader and `inspect`: the C++ side of the
 // format defined in docs/plan-format.md (check order and reason codes as there, so
 // the firmware's parser and this one refuse the same files for the same reasons).
 #include "exemplar/common/plan_table.hpp"

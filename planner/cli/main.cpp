@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   const std::map<std::string, Select> selects{{"nearest", Select::Nearest}, {"center", Select::Center}};
 
   CLI::App* regions = app.add_subcommand("regions", "Independent contact regions on the target (Eqs 1-12)");
-  regions->add_option("PROBLEM", problem_path, "Problem JSON (host/README.md)")->required();
+  regions->add_option("PROBLEM", problem_path, "Problem JSON (planner/README.md)")->required();
   regions->add_option("-o,--output", out_path, "Write the regions JSON here (default: stdout)");
   regions->add_option("--plot", plot_path, "Draw example, wrench space (Fig 7 middle) and regions into this PNG");
   regions->add_option("--select", select_name, "Contact choice: nearest (to the scaled example) or center")

@@ -1,4 +1,4 @@
-// Shared by the host tests that plan on the shipped data: the demonstration,
+// Shared by the planner tests that plan on the shipped data: the demonstration,
 // the robot and the scene (loaded once), a target by file name, and the tumbled
 // box's faces rebuilt independently of the planner (for clearance checks).
 #pragma once

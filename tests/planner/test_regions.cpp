@@ -108,7 +108,7 @@ TEST(Regions, ShippedExampleRegionsContainTheExampleContacts) {
 
 // The example's own hull changes with mu_hand too, so growth is a property of the
 // cases, not a theorem: on this pentagon the end grasp's facet structure changes
-// between mu 1.2 and 1.3 and the press region on edge 3 shrinks (host/README.md).
+// between mu 1.2 and 1.3 and the press region on edge 3 shrinks (planner/README.md).
 TEST(Regions, GrowAsMuHandGrows) {
   for (const auto& [target, mu_top] : {std::make_pair(shipped().target, 2.0), std::make_pair(pentagon(), 1.2)}) {
     Problem pb = shipped();

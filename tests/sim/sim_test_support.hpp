@@ -1,5 +1,5 @@
 // Shared set-up of the simulator tests: the shipped robot, scene and target,
-// the plans' joint PD gains (host/src/plan_pipeline.cpp: waist 200/20,
+// the plans' joint PD gains (planner/src/plan_pipeline.cpp: waist 200/20,
 // shoulder 100/8, elbow 60/5, wrist 10/0.8) and a gravity-compensated PD hold
 // like the firmware's joint servo, computed with the planner's KDL model.
 #pragma once

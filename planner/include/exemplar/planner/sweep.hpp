@@ -23,7 +23,7 @@ SweepRange default_range(SweepVar var);
 Object box_with_angle(double ell, double angle);
 
 // Runs the sweep; `progress(k, n)` is called after each point. The document has
-// the shape of host/README.md ("vary", "x_label", "contacts", "points", ...).
+// the shape of planner/README.md ("vary", "x_label", "contacts", "points", ...).
 Json run_sweep(const Problem& base, SweepVar var, const SweepRange& range, Select select,
                const std::function<void(int, int)>& progress = {});
 
