@@ -2,11 +2,14 @@
 // centres agree to 1 mm at random poses (placed, and reached by motion under
 // PD), the hinges read back the angles they were set to and stay assembled,
 // and from rest the limp robot's first-step accelerations are KDL's M^-1 (-g).
+// A robot the simulator cannot build (a fixed joint) is refused naming the file.
 #include "sim_test_support.hpp"
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <random>
+#include <sstream>
 
 namespace exemplar::sim {
 namespace {
@@ -122,6 +125,34 @@ TEST(Kinematics, TorquesAreClampedToTheEffortLimits) {
     const double expected = j == 3 ? -in.robot.joints[j].effort : (j == 4 ? 0.0 : in.robot.joints[j].effort);
     EXPECT_DOUBLE_EQ(w.applied_torque()(static_cast<Eigen::Index>(j)), expected) << in.robot.joints[j].name;
   }
+}
+
+// The robot comes from exemplar_common's RobotDescription (the one read of
+// the URDF); what the simulator cannot build is refused with the file's name.
+TEST(Kinematics, RobotsTheSimulatorCannotBuildAreRefused) {
+  std::ifstream in(EXEMPLAR_DATA "/robot/humanoid.urdf", std::ios::binary);
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  std::string xml = buf.str();
+  xml.replace(xml.find("</robot>"), 8, R"(  <link name="camera"/>
+  <joint name="camera_mount" type="fixed">
+    <parent link="torso"/><child link="camera"/><origin xyz="0 0 0.3" rpy="0 0 0"/>
+  </joint>
+</robot>)");
+  const std::string path = testing::TempDir() + "/exemplar_sim_fixed_camera.urdf";
+  std::ofstream(path, std::ios::binary) << xml;
+  const RobotDescription d = RobotDescription::load(path);  // the planner's rules allow a fixed joint
+  try {
+    check_simulable(d, path);
+    FAIL() << "accepted a fixed joint";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'camera_mount' is not revolute"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+  InputPaths p = test::shipped_paths();
+  p.robot = path;
+  EXPECT_THROW(load_inputs(p), std::runtime_error);
+  EXPECT_NO_THROW(check_simulable(test::shipped_inputs().robot, "shipped"));
 }
 
 }  // namespace
