@@ -1,6 +1,7 @@
-// RobotModel: common's read of the humanoid URDF (RobotDescription, urdfdom),
-// turned into a KDL tree with kdl_parser; cached KDL chain solvers (pelvis -> hand-sphere centre) for
-// forward kinematics and Jacobians, and a tree RNE solver for inverse dynamics.
+// RobotModel: common's read of the humanoid URDF (RobotDescription, urdfdom)
+// turned into a KDL tree with kdl_parser; cached KDL chain solvers (pelvis ->
+// hand-sphere centre) for forward kinematics and Jacobians, and a tree RNE
+// solver for inverse dynamics.
 #include "exemplar/robot/robot_model.hpp"
 
 #include "exemplar/common/input_error.hpp"
@@ -39,10 +40,7 @@ std::vector<std::string> chain_joint_names(const KDL::Chain& chain) {
 }  // namespace
 
 struct RobotModel::Impl {
-  RobotDescription description;
-  std::string name;
-  uint32_t identity = 0;
-  double hand_radius = 0;
+  RobotDescription description;  // name, identity, hand radius, joints: as read
   std::vector<JointInfo> joints;
   KDL::Tree tree;
   std::array<KDL::Chain, 2> chain;                 // pelvis -> hand sphere centre
@@ -63,7 +61,7 @@ struct RobotModel::Impl {
 
   Impl() = default;
   Impl(const Impl& o)
-      : description(o.description), name(o.name), identity(o.identity), hand_radius(o.hand_radius), joints(o.joints),
+      : description(o.description), joints(o.joints),
         tree(o.tree), chain(o.chain), chain_index(o.chain_index), tree_index(o.tree_index),
         mass(o.mass), capsules(o.capsules), segment_of(o.segment_of) {
     build_solvers();
@@ -101,7 +99,6 @@ struct RobotModel::Impl {
   }
 };
 
-RobotModel::RobotModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 RobotModel::RobotModel(const RobotModel& o) : impl_(std::make_unique<Impl>(*o.impl_)) {}
 RobotModel::RobotModel(RobotModel&&) noexcept = default;
 RobotModel& RobotModel::operator=(const RobotModel& o) {
@@ -116,9 +113,6 @@ RobotModel RobotModel::load(const std::string& urdf_path) { return RobotModel(Ro
 RobotModel::RobotModel(const RobotDescription& description) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.description = description;
-  m.name = description.name;
-  m.identity = description.identity;
-  m.hand_radius = description.hand_radius;
   const urdf::ModelInterface& model = *description.urdf_model();
   if (!kdl_parser::treeFromUrdfModel(model, m.tree)) bad("kdl_parser could not build a tree");
 
@@ -187,9 +181,9 @@ RobotModel::RobotModel(const RobotDescription& description) : impl_(std::make_un
 const RobotDescription& RobotModel::description() const { return impl_->description; }
 size_t RobotModel::dof() const { return impl_->joints.size(); }
 const std::vector<JointInfo>& RobotModel::joints() const { return impl_->joints; }
-const std::string& RobotModel::name() const { return impl_->name; }
-uint32_t RobotModel::identity() const { return impl_->identity; }
-double RobotModel::hand_radius() const { return impl_->hand_radius; }
+const std::string& RobotModel::name() const { return impl_->description.name; }
+uint32_t RobotModel::identity() const { return impl_->description.identity; }
+double RobotModel::hand_radius() const { return impl_->description.hand_radius; }
 double RobotModel::mass() const { return impl_->mass; }
 
 int RobotModel::joint_index(const std::string& name) const {

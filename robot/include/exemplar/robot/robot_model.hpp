@@ -88,7 +88,6 @@ class RobotModel {
 
  private:
   struct Impl;
-  explicit RobotModel(std::unique_ptr<Impl>);
   std::unique_ptr<Impl> impl_;
 };
 
