@@ -1,6 +1,6 @@
 """The Python plan-table reader against the C++ writer (docs/plan-format.md).
 
-The C++ side writes its fixtures through exemplar-host-tests
+The C++ side writes its fixtures through exemplar-common-tests
 (PlanTableFixture.WriteFilesForPython, into EXEMPLAR_PLAN_FIXTURE_DIR): a table shaped
 like the shipped demonstration (17 joints, 301 samples) and a small one, the C++
 reader's decoded numbers (%.17g CSV), the writer's input and its quantisation errors.
@@ -18,16 +18,16 @@ from exemplar.formats.plan_table import (KINDS, Plan, PlanFormatError, Reason, c
                                  standard_layout, write_plan)
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-# EXEMPLAR_HOST_TESTS: another build of the test binary (default: the one `make` builds).
-HOST_TESTS = pathlib.Path(os.environ.get("EXEMPLAR_HOST_TESTS", ROOT / "build" / "bin" / "exemplar-host-tests"))
+# EXEMPLAR_COMMON_TESTS: another build of the test binary (default: the one `make` builds).
+COMMON_TESTS = pathlib.Path(os.environ.get("EXEMPLAR_COMMON_TESTS", ROOT / "build" / "bin" / "exemplar-common-tests"))
 
 
 @pytest.fixture(scope="module")
 def fixtures(tmp_path_factory):
-    if not HOST_TESTS.is_file():
-        pytest.fail(f"{HOST_TESTS} is missing: build it with `make` in {ROOT} first", pytrace=False)
+    if not COMMON_TESTS.is_file():
+        pytest.fail(f"{COMMON_TESTS} is missing: build it with `make` in {ROOT} first", pytrace=False)
     out = tmp_path_factory.mktemp("plan_fixtures")
-    r = subprocess.run([str(HOST_TESTS), "--gtest_filter=PlanTableFixture.WriteFilesForPython"],
+    r = subprocess.run([str(COMMON_TESTS), "--gtest_filter=PlanTableFixture.WriteFilesForPython"],
                        env={**os.environ, "EXEMPLAR_PLAN_FIXTURE_DIR": str(out)}, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0 and (out / "shipped.bin").is_file(), f"fixture writer failed:\n{r.stdout}\n{r.stderr}"
     return out

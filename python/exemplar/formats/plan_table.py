@@ -1,7 +1,7 @@
 """Reader (numpy) of the plan table, the planner's binary file for the firmware.
 
 The format is defined in docs/plan-format.md; this module checks a table in the same
-order and with the same reason codes as the C++ reader (host/src/plan_table.cpp).
+order and with the same reason codes as the C++ reader (common/src/plan_table.cpp).
 
     plan = read_plan("plan.bin", expected_identity=robot_identity("robot.urdf"))
     plan["q"]            # (n, joints) rad, columns by joint index
