@@ -34,6 +34,9 @@ def c_sources(lay):
           f"#define EXEMPLAR_CAN_NODE_MASK 0x{lay.node_mask:03x}u  /* the node bits: kernel filter mask of one node */",
           f"#define EXEMPLAR_CAN_UPLOAD_BLOCK_BYTES {lay.upload_block_bytes}u",
           f"#define EXEMPLAR_CAN_UPLOAD_DATA_OFFSET {lay.upload_data_offset}u  /* byte of data_00 in UPLOAD_DATA */",
+          f"#define EXEMPLAR_CAN_UPLOAD_ID_MASK 0x{lay.upload_id_mask:x}u  /* upload_id's width (UPLOAD_BEGIN/DATA/ACK) */",
+          f"#define EXEMPLAR_CAN_COMMAND_SEQUENCE_MASK 0x{lay.command_sequence_mask:x}u"
+          "  /* FW_COMMAND.sequence's width (= FW_STATUS.last_command_sequence) */",
           "#define EXEMPLAR_CAN_ID(node, cmd) ((((uint32_t)(node)) << EXEMPLAR_CAN_ID_NODE_SHIFT) | ((uint32_t)(cmd)))",
           "#define EXEMPLAR_CAN_NODE_OF(id) (((uint32_t)(id)) >> EXEMPLAR_CAN_ID_NODE_SHIFT)",
           "#define EXEMPLAR_CAN_CMD_OF(id) (((uint32_t)(id)) & EXEMPLAR_CAN_CMD_MASK)"]
@@ -166,7 +169,8 @@ def signal_ranges(lay):
 def constant_names(lay):
     """The integer macros of the header after EXEMPLAR_CAN_ (the test driver prints them)."""
     return ([c for c, _ in CONSTANTS.values()] + [f"CMD_{k}" for k in lay.cmds]
-            + ["CMD_MASK", "NODE_MASK", "UPLOAD_BLOCK_BYTES", "UPLOAD_DATA_OFFSET"]
+            + ["CMD_MASK", "NODE_MASK", "UPLOAD_BLOCK_BYTES", "UPLOAD_DATA_OFFSET", "UPLOAD_ID_MASK",
+               "COMMAND_SEQUENCE_MASK"]
             + [f"{k}_CYCLE_TIME_MS" for k in lay.drive_kinds
                if attr(lay.message(f"{lay.joints[0].node}_{k}"), "GenMsgCycleTime", 0)])
 

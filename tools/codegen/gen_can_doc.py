@@ -88,7 +88,9 @@ def generate(lay=None):
     L += ["",
           f"Derived: cmd mask 0x{lay.cmd_mask:02X} (`EXEMPLAR_CAN_CMD_MASK`), node mask 0x{lay.node_mask:03X} "
           f"(`EXEMPLAR_CAN_NODE_MASK`, the kernel filter of one node's frames), a block of "
-          f"{lay.upload_block_bytes} bytes (`EXEMPLAR_CAN_UPLOAD_BLOCK_BYTES`). Each message's `Cmd` attribute "
+          f"{lay.upload_block_bytes} bytes (`EXEMPLAR_CAN_UPLOAD_BLOCK_BYTES`), the upload id and the command "
+          f"sequence wrap at their signals' widths (0x{lay.upload_id_mask:X} `EXEMPLAR_CAN_UPLOAD_ID_MASK`, "
+          f"0x{lay.command_sequence_mask:X} `EXEMPLAR_CAN_COMMAND_SEQUENCE_MASK`). Each message's `Cmd` attribute "
           "names its command; the SERVO frames have none (`SERVO_<bus i>` is cmd 1 + i of node FW_SERVO). "
           "Periods are the messages' `GenMsgCycleTime` (`EXEMPLAR_CAN_<MSG>_CYCLE_TIME_MS`).", "",
          "## Buses", "",

@@ -5,7 +5,8 @@
     lay.joints (robot-model order), lay.buses (interface order), lay.joint("r_elbow").bus,
     lay.servo_message(bus), lay.message("R_ELBOW_FEEDBACK"), lay.db (cantools Database),
     lay.cmds {"HEARTBEAT": 1, ...}, lay.can_id(node_id, cmd), lay.node_of(id), lay.cmd_of(id),
-    lay.upload_frame_bytes, lay.upload_block_frames, lay.upload_ack_timeout_s, lay.drive_watchdog_ms
+    lay.upload_frame_bytes, lay.upload_block_frames, lay.upload_ack_timeout_s, lay.drive_watchdog_ms,
+    lay.upload_id_mask, lay.command_sequence_mask (the counters' widths), lay.signal_mask(message, signal)
 
 Every protocol number is a DBC attribute, none is a literal here: the database
 attributes of CONSTANTS (IdNodeShift, UploadFrameBytes, ...), one `Cmd<Kind>`
@@ -107,7 +108,23 @@ class Layout:
                             if attr(m, "Node") == first and self.message_kind(m)}
         self.upload_data = [s for s in self.message("UPLOAD_DATA").signals if s.name.startswith("data_")]
         self.upload_data_offset = self.upload_data[0].start // 8  # byte of data_00 in UPLOAD_DATA
+        # counters that wrap at their signal's width; every frame carrying one has the same width
+        self.upload_id_mask = self._one_mask(*[(m, "upload_id") for m in ("UPLOAD_BEGIN", "UPLOAD_DATA", "UPLOAD_ACK")])
+        self.command_sequence_mask = self._one_mask(("FW_COMMAND", "sequence"), ("FW_STATUS", "last_command_sequence"))
         self._check()
+
+    def signal_mask(self, message, signal):
+        """All ones in the width of an unsigned integer signal: the mask a counter in it wraps at."""
+        s = self.message(message).get_signal_by_name(signal)
+        if s.is_signed or s.scale != 1 or s.offset != 0:
+            raise ValueError(f"{message}.{signal} is no unsigned raw integer: no wrap mask")
+        return (1 << s.length) - 1
+
+    def _one_mask(self, *signals):
+        masks = {(m, s): self.signal_mask(m, s) for m, s in signals}
+        if len(set(masks.values())) != 1:
+            raise ValueError(f"one counter in signals of different widths: {masks}")
+        return next(iter(masks.values()))
 
     def _check(self):
         """Every id follows the rule with the DBC's own numbers (else the generated code would lie)."""
