@@ -6,6 +6,7 @@
 #ifndef EXEMPLAR_FW_CAN_BUS_H
 #define EXEMPLAR_FW_CAN_BUS_H
 
+#include <linux/can.h> /* CANFD_MAX_DLEN */
 #include <stdint.h>
 
 #include "exemplar_can_layout.h"
@@ -22,7 +23,7 @@ typedef struct {
 typedef struct {
     uint32_t id;                     /* 11-bit id (error frames never come out of can_bus_read) */
     uint8_t len;
-    uint8_t data[64];
+    uint8_t data[CANFD_MAX_DLEN];   /* CAN FD's largest payload */
 } can_bus_frame_t;
 
 /* Opens the buses named in ifnames (comma-separated, in the DBC's bus order);

@@ -54,7 +54,7 @@ typedef struct {
     int64_t last_hb_ns, cycles_since_hb;
     uint64_t ignored, late, limp_frames, stray_upload, partial_steps, repeats;
     /* the latest SERVO frames, sent again if the simulator repeats the step they answered */
-    uint8_t servo_data[EXEMPLAR_CAN_BUS_COUNT][64];
+    uint8_t servo_data[EXEMPLAR_CAN_BUS_COUNT][CANFD_MAX_DLEN];
     int servo_len[EXEMPLAR_CAN_BUS_COUNT];
     int64_t servo_sent_ns;
     /* per-cycle handling time */

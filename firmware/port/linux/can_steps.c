@@ -21,7 +21,8 @@
 #include "can_ctx.h"
 #include "clock.h"
 
-#define REPEAT_ANSWER_NS 20000000 /* a repeated step's SERVO frames again at most this often */
+/* a repeated step's SERVO frames again at most this often: the port's choice, not the protocol's */
+#define REPEAT_ANSWER_NS 20000000
 
 int can_steps_complete(void)
 {

@@ -9,8 +9,8 @@
  * In:  every drive's FEEDBACK (assembled into one fw_joint_state_t per cycle),
  *      drive HEARTBEATs (an error faults the loop, naming the drive), VISION
  *      BOX_STATE, FW_COMMAND, UPLOAD_BEGIN/UPLOAD_DATA (-> fw_upload chunks).
- * Out: SERVO_<BUS> on every bus every cycle, FW_HEARTBEAT every 10 cycles on
- *      every bus, FW_STATUS on torso (10 Hz and on change), UPLOAD_ACK. */
+ * Out: SERVO_<BUS> on every bus every cycle, FW_HEARTBEAT every DBC cycle time
+ *      (10 cycles) on every bus, FW_STATUS on torso (10 Hz and on change), UPLOAD_ACK. */
 #define _GNU_SOURCE
 #include "can_transport.h"
 
@@ -25,11 +25,17 @@
 #define RX_FRAMES_PER_BUS 256   /* per drain pass: a flood cannot hold the loop */
 #define RX_FRAMES_PER_CYCLE 1024 /* timer: ~50x a cycle's frames; a babbling node waits in the socket */
 /* Lockstep between steps: FW_HEARTBEAT again only after this much wall time
- * without one. At 10 ms it fired nearly every step in the VM (a step there
- * takes ~10 ms of wall time): 22 % of all frames of a closed-loop run
- * (33,765 of ~155,000), costing the firmware, the simulator and candump CPU. */
+ * without one (while steps run it goes once per the DBC's cycle time counted
+ * in cycles, can_tx.c). The port's choice, not the protocol's: at the DBC's
+ * 10 ms of wall time it fired nearly every step in the VM (a step there takes
+ * ~10 ms of wall time): 22 % of all frames of a closed-loop run (33,765 of
+ * ~155,000), costing the firmware, the simulator and candump CPU. */
 #define LOCKSTEP_IDLE_HEARTBEAT_NS 100000000
-#define LOCKSTEP_WAKE_NS 2000000 /* the timer that runs a step whose feedback stays incomplete */
+/* the port's choice: the timer that runs a step whose feedback stays incomplete */
+#define LOCKSTEP_WAKE_NS 2000000
+/* the port's choice: the cycle when the app has no period of its own (1 ms,
+ * the 1 kHz of the DBC's SERVO frames) */
+#define FALLBACK_PERIOD_NS 1000000
 
 can_ctx_t g_can;
 
@@ -75,13 +81,14 @@ int can_transport_open(const char *ifnames, app_t *app, app_transport_t *tx, int
     memset(&g_can, 0, sizeof g_can);
     g_can.timerfd = -1;
     if (!can_upload_layout_ok()) {
-        fprintf(stderr, "exemplar-fw: can: UPLOAD_DATA layout is not 4 header bytes + 60 data bytes\n");
+        fprintf(stderr, "exemplar-fw: can: UPLOAD_DATA layout is not %u header bytes + %u data bytes\n",
+                (unsigned)EXEMPLAR_CAN_UPLOAD_DATA_OFFSET, (unsigned)EXEMPLAR_CAN_UPLOAD_FRAME_BYTES);
         return -1;
     }
     if (can_bus_open(&g_can.bus, ifnames) != 0) return -1;
     g_can.app = app;
     g_can.lockstep = lockstep;
-    g_can.period_ns = app->period_ns > 0 ? app->period_ns : 1000000;
+    g_can.period_ns = app->period_ns > 0 ? app->period_ns : FALLBACK_PERIOD_NS;
     g_can.step_timeout_ns = (int64_t)(step_timeout_s * 1e9);
     g_can.prev_status = FW_UPLOAD_NONE;
     if (lockstep) { /* wakes handle() to run a step whose feedback stays incomplete */

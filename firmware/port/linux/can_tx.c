@@ -1,16 +1,23 @@
 /* CAN transport, frames out: SERVO_<BUS> on every bus every cycle (torques
- * clamped to the frame's range, NaN sent as 0), FW_HEARTBEAT every 10 cycles
- * on every bus, FW_STATUS on torso whenever the app publishes status; and at
- * the end of each cycle, which drive has been silent longest (fault_node of a
- * joint-stale fault). */
+ * clamped to the frame's range, NaN sent as 0), FW_HEARTBEAT once per its DBC
+ * cycle time (10 ms: every 10 SERVO cycles) on every bus, FW_STATUS on torso
+ * whenever the app publishes status; and at the end of each cycle, which drive
+ * has been silent longest (fault_node of a joint-stale fault). */
 #include <math.h>
 #include <string.h>
 
 #include "can_ctx.h"
 #include "clock.h"
 
-#define TORQUE_MAX 163.835f /* N m: the SERVO torque field's range */
-#define TORQUE_MIN (-163.84f)
+/* N m: the SERVO torque signal's range (the DBC's, as the generated header has it) */
+#define TORQUE_MAX ((float)EXEMPLAR_CAN_SERVO_TORQUE_MAX)
+#define TORQUE_MIN ((float)EXEMPLAR_CAN_SERVO_TORQUE_MIN)
+/* FW_HEARTBEAT once every this many cycles: the DBC's FW_HEARTBEAT cycle time in
+ * SERVO cycles (both GenMsgCycleTime; every SERVO_<bus> has the same one). Counted
+ * in cycles, as the core steps, so the heartbeat keeps its place among the cycles
+ * at any --rate (at the DBC's 1 kHz: every 10 ms). */
+#define FW_HEARTBEAT_EVERY_CYCLES \
+    ((int64_t)(EXEMPLAR_CAN_FW_HEARTBEAT_CYCLE_TIME_MS / EXEMPLAR_CAN_SERVO_TORSO_CYCLE_TIME_MS))
 
 static uint8_t mode_of(int fw_mode) { return (uint8_t)(fw_mode == FW_MODE_LIMP ? 0 : 1); }
 
@@ -37,7 +44,7 @@ static void send_servo(uint8_t seq, const fw_joint_command_t *c)
     for (bus = 0; bus < EXEMPLAR_CAN_BUS_COUNT; ++bus) {
         const struct exemplar_can_bus *b = &exemplar_can_buses[bus];
         int16_t raw[EXEMPLAR_CAN_SERVO_MAX_JOINTS];
-        uint8_t d[64];
+        uint8_t d[CANFD_MAX_DLEN];
         int s, n;
         for (s = 0; s < b->joint_count; ++s) {
             const int jj = b->joints[s];
@@ -80,7 +87,7 @@ void can_tx_command(void *ctx, int64_t utime_us, int64_t sequence, const fw_join
     fw_get_snapshot(&g_can.app->fw, &s);
     if ((s.fault_bits & FW_FAULT_JOINT_STALE) && g_can.fault_node == 0 && worst >= 0 && g_can.missing[worst] > 0)
         g_can.fault_node = worst + 1; /* the drive silent longest (the lowest node of a tie) */
-    if (++g_can.cycles_since_hb >= 10) can_tx_heartbeats();
+    if (++g_can.cycles_since_hb >= FW_HEARTBEAT_EVERY_CYCLES) can_tx_heartbeats();
     can_stats_add(g_can.hist_tx, clock_mono_ns() - t0, &g_can.max_tx_ns);
     can_stats_add(g_can.hist_rx, g_can.rx_ns_cycle, &g_can.max_rx_ns);
     g_can.hist_n++;
@@ -111,7 +118,7 @@ void can_tx_status(void *ctx, const app_status_t *s)
     memset(&m, 0, sizeof m);
     m.state = (uint8_t)s->state;
     m.counter = g_can.status_counter++;
-    m.last_command_sequence = (uint16_t)(s->last_command_sequence & 0xFFFF);
+    m.last_command_sequence = (uint16_t)((uint32_t)s->last_command_sequence & EXEMPLAR_CAN_COMMAND_SEQUENCE_MASK);
     m.fault_bits = s->fault_bits;
     m.last_refusal = s->last_refusal;
     m.cycles = u32(s->cycles);

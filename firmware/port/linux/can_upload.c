@@ -1,8 +1,8 @@
 /* CAN transport, plan upload over CAN (can/README.md): UPLOAD_BEGIN and
- * UPLOAD_DATA frames become the core's fw_chunk_t (60 plan bytes a frame,
- * taken from the frame as they are), and UPLOAD_ACK goes out by the README's
- * rules: every BEGIN; of the data frames, a block completed, the first frame
- * after a gap (RESEND), the end (COMPLETE/REFUSED). */
+ * UPLOAD_DATA frames become the core's fw_chunk_t (EXEMPLAR_CAN_UPLOAD_FRAME_BYTES
+ * plan bytes a frame, taken from the frame as they are), and UPLOAD_ACK goes
+ * out by the README's rules: every BEGIN; of the data frames, a block
+ * completed, the first frame after a gap (RESEND), the end (COMPLETE/REFUSED). */
 #include <string.h>
 
 #include "can_ctx.h"
@@ -53,7 +53,7 @@ void can_upload_on_data(const can_bus_frame_t *f)
     c.length = g_can.up_size - offset < (int32_t)EXEMPLAR_CAN_UPLOAD_FRAME_BYTES
                    ? g_can.up_size - offset
                    : (int32_t)EXEMPLAR_CAN_UPLOAD_FRAME_BYTES;
-    c.data = f->data + 4; /* data_00..data_59 are bytes 4..63 (checked at open) */
+    c.data = f->data + EXEMPLAR_CAN_UPLOAD_DATA_OFFSET; /* data_00.. as they are (checked at open) */
     g_can.ack_mode = CAN_ACK_DATA;
     app_on_chunk(g_can.app, &c);
 }
@@ -80,7 +80,7 @@ void can_upload_send_ack(void *ctx, int64_t utime_us, const fw_ack_t *a)
     g_can.prev_next = a->next_offset;
     g_can.prev_status = a->status;
     if (!send) return;
-    m.upload_id = (uint16_t)(a->upload_id & 0xFFFF);
+    m.upload_id = (uint16_t)((uint32_t)a->upload_id & EXEMPLAR_CAN_UPLOAD_ID_MASK);
     m.status = (uint8_t)a->status;
     m.next_offset = a->next_offset < 0 ? 0u : (uint32_t)a->next_offset;
     m.reason = a->status == FW_UPLOAD_REFUSED ? a->reason : 0;
@@ -88,8 +88,9 @@ void can_upload_send_ack(void *ctx, int64_t utime_us, const fw_ack_t *a)
         (void)can_bus_send(&g_can.bus, EXEMPLAR_CAN_BUS_TORSO, EXEMPLAR_CAN_UPLOAD_ACK_FRAME_ID, d, sizeof d);
 }
 
-/* UPLOAD_DATA's 60 bytes are taken from the frame as they are: check once that
- * the DBC puts data_00 at byte 4 and data_59 at byte 63. */
+/* UPLOAD_DATA's plan bytes are taken from the frame as they are: check once that
+ * the generated packer puts data_00 at byte EXEMPLAR_CAN_UPLOAD_DATA_OFFSET and
+ * the last data byte (data_59, a generated field name) at the frame's end. */
 int can_upload_layout_ok(void)
 {
     struct exemplar_can_upload_data_t m;
@@ -97,6 +98,7 @@ int can_upload_layout_ok(void)
     memset(&m, 0, sizeof m);
     m.data_00 = 0xA5;
     m.data_59 = 0x5A;
-    return exemplar_can_upload_data_pack(d, &m, sizeof d) == (int)sizeof d && d[4] == 0xA5 && d[63] == 0x5A &&
-           sizeof d == 4u + EXEMPLAR_CAN_UPLOAD_FRAME_BYTES;
+    return exemplar_can_upload_data_pack(d, &m, sizeof d) == (int)sizeof d &&
+           sizeof d == EXEMPLAR_CAN_UPLOAD_DATA_OFFSET + EXEMPLAR_CAN_UPLOAD_FRAME_BYTES &&
+           d[EXEMPLAR_CAN_UPLOAD_DATA_OFFSET] == 0xA5 && d[sizeof d - 1u] == 0x5A;
 }
