@@ -24,6 +24,7 @@ import subprocess
 import sys
 import time
 
+from exemplar.canbus.layout import Layout
 from exemplar.formats.fw_codes import Cmd, State  # the .venv's python: exemplar is installed (editable)
 from exemplar.procs.process import stop_process
 
@@ -31,7 +32,9 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 BIN = ROOT / "build" / "bin"
 FW = BIN / "exemplar-fw"
 EMU = BIN / "exemplar-can-drive-emu"
-FLOOD_ID = (40 << 5) | 1
+LAY = Layout.default()
+FLOOD_NODE = 40  # a node id the DBC does not have: another device on the bus, babbling HEARTBEATs
+FLOOD_ID = LAY.can_id(FLOOD_NODE, LAY.cmds["HEARTBEAT"])
 RT_RATE = 200
 GAINS = {"box_kp": 1.0, "box_kd": 0.1, "joint_gain_scale": 0.1}
 RUN_TORQUE_STEPS = 850
@@ -81,7 +84,7 @@ class Host:
 
     def command(self, name, timeout=3.0, **gains):
         code = int(Cmd[name.upper()])
-        self.seq = (self.seq + 1) & 0xFFFF
+        self.seq = (self.seq + 1) & LAY.command_sequence_mask  # FW_COMMAND.sequence wraps
         sig = {"command": code, "sequence": self.seq, "box_kp": gains.get("box_kp", -1.0),
                "box_kd": gains.get("box_kd", -1.0), "joint_gain_scale": gains.get("joint_gain_scale", -1.0)}
         self.bus.send(self.can.Message(arbitration_id=self.cmd.frame_id, data=self.cmd.encode(sig),

@@ -69,10 +69,12 @@ class CanHost:
         import can
         import cantools
 
+        from exemplar.canbus.layout import Layout
         from exemplar.canbus.upload import DBC
 
         self.can = can
         self.db = cantools.database.load_file(str(DBC))
+        self.seq_mask = Layout.default().command_sequence_mask  # FW_COMMAND.sequence wraps at its width
         self.st = self.db.get_message_by_name("FW_STATUS")
         self.cmd = self.db.get_message_by_name("FW_COMMAND")
         self.box = self.db.get_message_by_name("BOX_STATE")
@@ -160,7 +162,7 @@ class CanHost:
         return self.status
 
     def command(self, name, timeout, **gains):
-        self.seq = (self.seq + 1) & 0xFFFF
+        self.seq = (self.seq + 1) & self.seq_mask
         seq = self.seq
         sig = {"command": COMMANDS[name], "sequence": seq, "box_kp": gains.get("box_kp", -1.0),
                "box_kd": gains.get("box_kd", -1.0), "joint_gain_scale": gains.get("joint_gain_scale", -1.0)}
@@ -175,7 +177,7 @@ class CanHost:
     def upload(self, plan: bytes):
         from exemplar.canbus.upload import CanUploader, UploadRefused, UploadTimeout
 
-        up = CanUploader(self.up_bus, db=self.db, timeout_s=1.0)
+        up = CanUploader(self.up_bus, db=self.db)  # the DBC's UploadAckTimeoutMs, as every uploader
         t0 = time.monotonic()
         try:
             up.upload(plan)
