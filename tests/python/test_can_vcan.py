@@ -16,6 +16,13 @@ pytestmark = pytest.mark.vm  # the CAN tier: vcan, or Debian's kernel under QEMU
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 RUN = ROOT / "tests" / "vcan" / "run.sh"
 PING = ROOT / "build" / "bin" / "exemplar-can-ping"
+CUT_FRAMES = 10  # tests/vcan/exchange.py cuts its second upload after this many UPLOAD_DATA frames
+
+
+def upload_frames(size):
+    """UPLOAD_DATA frames of a plan of size bytes: the DBC's UploadFrameBytes a frame, the last one short."""
+    from exemplar.canbus.layout import Layout
+    return -(-size // Layout.default().upload_frame_bytes)
 
 
 @pytest.fixture(scope="module")
@@ -62,7 +69,8 @@ def test_candump_log_decodes_with_the_dbc(out):
                         r.stderr)
     assert summary and summary.group(1) == summary.group(2), r.stderr
     lines = r.stdout.splitlines()
-    assert sum(" UPLOAD_DATA upload_id=1, frame_index=" in ln for ln in lines) == 34  # the clean upload
+    size = json.loads((out / "upload.json").read_text())["size"]
+    assert sum(" UPLOAD_DATA upload_id=1, frame_index=" in ln for ln in lines) == upload_frames(size)  # the clean upload
     servo = [ln for ln in r.stdout.splitlines() if " SERVO_TORSO " in ln]
     assert len(servo) == 20
     for ln, sent in zip(servo, fw["sent"]):
@@ -109,13 +117,16 @@ def test_run_sh_says_why_it_cannot_run():
 
 def test_plan_upload_over_can(out):
     """Block transfer over vcan: clean, cut (never complete, probe says how far) and resumed, corrupt (refused)."""
+    from exemplar.canbus.layout import Layout
+    frame_bytes = Layout.default().upload_frame_bytes
     up = json.loads((out / "upload.json").read_text())
     rx = json.loads((out / "upload_rx.json").read_text())
     assert up["size"] == 2000
-    assert up["clean"]["ack"]["status"] == 2 and up["clean"]["frames"] == 34  # blocks at 960, 1920, end
-    assert up["cut"]["ret"] is None and up["cut"]["frames"] == 10
-    assert up["probe"]["status"] == 0 and up["probe"]["next_offset"] == 10 * 60  # in progress, not complete
-    assert up["resumed"]["ack"]["status"] == 2 and up["resumed"]["frames"] == 24
+    n = upload_frames(up["size"])  # an ack at every UPLOAD_BLOCK_BYTES and at the end
+    assert up["clean"]["ack"]["status"] == 2 and up["clean"]["frames"] == n
+    assert up["cut"]["ret"] is None and up["cut"]["frames"] == CUT_FRAMES
+    assert up["probe"]["status"] == 0 and up["probe"]["next_offset"] == CUT_FRAMES * frame_bytes  # in progress
+    assert up["resumed"]["ack"]["status"] == 2 and up["resumed"]["frames"] == n - CUT_FRAMES
     assert up["corrupt"]["status"] == 3 and up["corrupt"]["reason"] == 4  # CRC_MISMATCH
     assert [e["status"] for e in rx["ends"]] == [2, 2, 3]
     assert rx["ends"][0]["sha"] == rx["ends"][1]["sha"] == up["sha"]

@@ -33,6 +33,9 @@ SIM = ROOT / "build" / "bin" / "exemplar-sim"
 STANDIN = ROOT / "build" / "bin" / "exemplar-sim-can-standin"
 sys.path.insert(0, str(ROOT / "python"))
 from exemplar.canbus.decode import decode_file  # noqa: E402
+from exemplar.canbus.layout import Layout  # noqa: E402
+
+LAY = Layout.default()  # the id rule (node_of, cmd_of) and the command ids of can/exemplar.dbc
 
 J = 17
 ENC = 2 * math.pi / 65536  # the encoder model's position resolution
@@ -72,7 +75,7 @@ class Run:
         pending_hb = {n: [] for n in range(1, J + 1)}
         for fr in self.frames:
             name = fr.get("name", "")
-            node = fr["id"] >> 5
+            node = LAY.node_of(fr["id"])
             if name.endswith("_FEEDBACK") and "signals" in fr:
                 s = fr["signals"]
                 prev = last_step[node]
@@ -235,11 +238,12 @@ def test_fault_drive_error_latches_until_clear_errors(lock):
 
 
 def test_fault_bad_frames_are_counted_and_ignored(lock):
-    # the simulator's bad_frames@0.25: per bus a 5-byte FEEDBACK and an id node<<5|0x1F;
+    # the simulator's bad_frames@0.25: per bus a 5-byte FEEDBACK and an id of the unused cmd (all cmd bits);
     # the stand-in's: a 5-byte SERVO_TORSO and the unknown id 0x006
     assert lock.counts["bad_length"] == 5 + 1 and lock.counts["unknown"] == 5 + 1, lock.counts
-    bad = [f for f in lock.frames if f.get("problem", "").startswith("bad length") and f["id"] & 0x1F == 9]
-    assert sorted(f["id"] >> 5 for f in bad) == [1, 4, 7, 11, 14]
+    bad = [f for f in lock.frames
+           if f.get("problem", "").startswith("bad length") and LAY.cmd_of(f["id"]) == LAY.cmds["FEEDBACK"]]
+    assert sorted(LAY.node_of(f["id"]) for f in bad) == [1, 4, 7, 11, 14]
     assert "1 bad length, 1 unknown id, 0 wrong bus, 0 bad value" in lock.err
     assert "ignoring a CAN frame with a bad length (id 0x1, 5 bytes) on vcan0" in lock.err
 

@@ -115,7 +115,10 @@ TEST(CanDrives, SilentDriveAndLimpModeApplyNoTorque) {
 
 TEST(CanFrames, FeedbackHeartbeatAndBoxStateDecodeToWhatWentIn) {
   const TxFrame f = feedback_frame(7, 200, true, false, 1.2345678, -3.21, 7.5);
-  EXPECT_EQ(f.id, 0x109u);  // node 8 << 5 | 9
+  EXPECT_EQ(f.id, EXEMPLAR_CAN_ID(8u, EXEMPLAR_CAN_CMD_FEEDBACK));  // joint 7's drive is node 8
+  // the id rule itself, against the value the DBC documents: BO_ 265 R_WRIST_YAW_FEEDBACK
+  EXPECT_EQ(EXEMPLAR_CAN_ID(8u, EXEMPLAR_CAN_CMD_FEEDBACK), 0x109u);
+  EXPECT_EQ(f.id, static_cast<uint32_t>(EXEMPLAR_CAN_R_WRIST_YAW_FEEDBACK_FRAME_ID));
   ASSERT_EQ(f.len, EXEMPLAR_CAN_FEEDBACK_LENGTH);
   exemplar_can_feedback_t m{};
   ASSERT_EQ(exemplar_can_feedback_unpack(&m, f.data, f.len), 0);
@@ -136,7 +139,7 @@ TEST(CanFrames, FeedbackHeartbeatAndBoxStateDecodeToWhatWentIn) {
   s.error_bits = 0x41;
   s.last_seq = 9;
   const TxFrame h = heartbeat_frame(16, s, 77);
-  EXPECT_EQ(h.id, (17u << 5) | 1u);
+  EXPECT_EQ(h.id, EXEMPLAR_CAN_ID(17u, EXEMPLAR_CAN_CMD_HEARTBEAT));
   exemplar_can_heartbeat_t hb{};
   ASSERT_EQ(exemplar_can_heartbeat_unpack(&hb, h.data, h.len), 0);
   EXPECT_EQ(hb.state, 2);
@@ -177,7 +180,8 @@ TEST(CanFrames, IncomingFramesAreClassified) {
   EXPECT_EQ(classify(EXEMPLAR_CAN_SERVO_R_FOREARM_FRAME_ID, data, 8, 2).kind, RxFrame::Kind::BadLength);
   EXPECT_EQ(classify(EXEMPLAR_CAN_SERVO_R_FOREARM_FRAME_ID, data, 12, 1).kind, RxFrame::Kind::WrongBus);
   EXPECT_EQ(classify(0x006, data, 8, 0).kind, RxFrame::Kind::UnknownId);          // node 0, no such SERVO
-  EXPECT_EQ(classify((1u << 5) | 0x1Fu, data, 8, 0).kind, RxFrame::Kind::UnknownId);
+  // the cmd no frame kind has (all cmd bits set: test_can_dbc.py keeps it unused)
+  EXPECT_EQ(classify(EXEMPLAR_CAN_ID(1u, EXEMPLAR_CAN_CMD_MASK), data, 8, 0).kind, RxFrame::Kind::UnknownId);
   data[1] = 7;  // mode 7
   EXPECT_EQ(classify(EXEMPLAR_CAN_SERVO_R_FOREARM_FRAME_ID, data, 12, 2).kind, RxFrame::Kind::BadValue);
   const uint8_t clear = 1;
