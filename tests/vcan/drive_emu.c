@@ -17,7 +17,7 @@
  *       Exits 0 on SIGTERM/SIGINT or after N steps, 3 when no SERVO came for S s.
  *   echo [--q0 ...] [--seconds S] [--log FILE]
  *       real time: each SERVO frame is answered at once by its bus's FEEDBACKs
- *       with the same seq; BOX_STATE every 16 ms, HEARTBEATs every 10 ms; the
+ *       with the same seq; BOX_STATE every 17 ms, HEARTBEATs every 10 ms; the
  *       log has "t_us seq mode" per SERVO_TORSO frame.
  *   flood IF ID SECONDS
  *       frames of id ID (8 bytes) on IF as fast as the socket takes them;
@@ -42,6 +42,13 @@
 
 #define NB ((int)EXEMPLAR_CAN_BUS_COUNT)
 #define NJ ((int)EXEMPLAR_CAN_JOINT_COUNT)
+/* The vision node's BOX_STATE period: the DBC's GenMsgCycleTime (17 ms), in
+ * lockstep steps of the DBC's 1 ms SERVO cycle. The DBC is right: 17 ms is the
+ * whole ms nearest the vision's 60 Hz (16.7 ms; the simulator's vision sends
+ * after 16 or 17 steps by turns). This stand-in used to send every 16 ms, a
+ * number of its own that no test depends on. */
+#define BOX_PERIOD_S (EXEMPLAR_CAN_BOX_STATE_CYCLE_TIME_MS * 1e-3)
+#define BOX_EVERY_STEPS ((int)(EXEMPLAR_CAN_BOX_STATE_CYCLE_TIME_MS / EXEMPLAR_CAN_SERVO_TORSO_CYCLE_TIME_MS))
 
 static volatile sig_atomic_t stop;
 static int sock[NB];
@@ -212,7 +219,7 @@ static int lockstep(int argc, char **argv)
 {
     const char *log_path = NULL;
     long steps = -1, k, torque_steps = 0, junk_at = -1, after = 100, stop_after = -1;
-    int silence_node = 0, error_node = 0, box_every = 16, i, j;
+    int silence_node = 0, error_node = 0, box_every = BOX_EVERY_STEPS, i, j;
     double timeout = 20.0;
     FILE *log;
     for (i = 2; i < argc; ++i) {
@@ -351,7 +358,7 @@ static int echo(int argc, char **argv)
         }
         if (t >= next_box) {
             send_box(0, 0, 2000);
-            next_box += 0.016;
+            next_box += BOX_PERIOD_S;
         }
         if (t >= next_hb) {
             for (j = 0; j < NJ; ++j) send_heartbeat(j, hb, 0);
