@@ -229,10 +229,11 @@ def test_c_constants_are_the_dbcs(lay, roundtrip):
     assert int(c["CMD_MASK"]) == lay.cmd_mask and int(c["NODE_MASK"]) == lay.node_mask
     assert int(c["UPLOAD_BLOCK_BYTES"]) == lay.upload_block_bytes
     assert int(c["UPLOAD_DATA_OFFSET"]) == lay.upload_data_offset
-    assert int(c["UPLOAD_ID_MASK"]) == lay.upload_id_mask == (1 << lay.message("UPLOAD_BEGIN").get_signal_by_name(
-        "upload_id").length) - 1
-    assert int(c["COMMAND_SEQUENCE_MASK"]) == lay.command_sequence_mask == (1 << lay.message("FW_COMMAND").get_signal_by_name(
-        "sequence").length) - 1
+    width = {n: lay.message(m).get_signal_by_name(s).length
+             for n, m, s in [("UPLOAD_ID_MASK", "UPLOAD_BEGIN", "upload_id"),
+                             ("COMMAND_SEQUENCE_MASK", "FW_COMMAND", "sequence")]}
+    assert int(c["UPLOAD_ID_MASK"]) == lay.upload_id_mask == (1 << width["UPLOAD_ID_MASK"]) - 1
+    assert int(c["COMMAND_SEQUENCE_MASK"]) == lay.command_sequence_mask == (1 << width["COMMAND_SEQUENCE_MASK"]) - 1
     assert int(c["HEARTBEAT_CYCLE_TIME_MS"]) == attr(lay.message(f"{lay.joints[0].node}_HEARTBEAT"), "GenMsgCycleTime")
     fb = lay.message(f"{lay.joints[0].node}_FEEDBACK")
     box = lay.message("BOX_STATE")
