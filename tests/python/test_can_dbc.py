@@ -273,3 +273,14 @@ def test_readme_numbers_are_the_dbcs(lay):
     for a in CONSTANTS:
         m = re.search(rf"^\| `{a}` \| (\d+) \|", text, re.M)
         assert m and int(m.group(1)) == lay.constants[a], f"can/README.md: {a}"
+
+
+def test_a_counter_of_two_widths_is_refused(tmp_path):
+    """upload_id wraps at one mask (EXEMPLAR_CAN_UPLOAD_ID_MASK): its frames must agree on its width."""
+    text = layout_mod.DBC.read_text()
+    line = ' SG_ upload_id : 0|16@1+ (1,0) [0|65535] "" HOST'  # UPLOAD_ACK's (the others go to FW)
+    assert text.count(line) == 1
+    bad = tmp_path / "bad.dbc"
+    bad.write_text(text.replace(line, ' SG_ upload_id : 0|15@1+ (1,0) [0|32767] "" HOST'))
+    with pytest.raises(ValueError, match="different widths"):
+        Layout.load(bad)
