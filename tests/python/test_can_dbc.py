@@ -229,6 +229,11 @@ def test_c_constants_are_the_dbcs(lay, roundtrip):
     assert int(c["CMD_MASK"]) == lay.cmd_mask and int(c["NODE_MASK"]) == lay.node_mask
     assert int(c["UPLOAD_BLOCK_BYTES"]) == lay.upload_block_bytes
     assert int(c["UPLOAD_DATA_OFFSET"]) == lay.upload_data_offset
+    width = {n: lay.message(m).get_signal_by_name(s).length
+             for n, m, s in [("UPLOAD_ID_MASK", "UPLOAD_BEGIN", "upload_id"),
+                             ("COMMAND_SEQUENCE_MASK", "FW_COMMAND", "sequence")]}
+    assert int(c["UPLOAD_ID_MASK"]) == lay.upload_id_mask == (1 << width["UPLOAD_ID_MASK"]) - 1
+    assert int(c["COMMAND_SEQUENCE_MASK"]) == lay.command_sequence_mask == (1 << width["COMMAND_SEQUENCE_MASK"]) - 1
     assert int(c["HEARTBEAT_CYCLE_TIME_MS"]) == attr(lay.message(f"{lay.joints[0].node}_HEARTBEAT"), "GenMsgCycleTime")
     fb = lay.message(f"{lay.joints[0].node}_FEEDBACK")
     box = lay.message("BOX_STATE")
@@ -268,3 +273,14 @@ def test_readme_numbers_are_the_dbcs(lay):
     for a in CONSTANTS:
         m = re.search(rf"^\| `{a}` \| (\d+) \|", text, re.M)
         assert m and int(m.group(1)) == lay.constants[a], f"can/README.md: {a}"
+
+
+def test_a_counter_of_two_widths_is_refused(tmp_path):
+    """upload_id wraps at one mask (EXEMPLAR_CAN_UPLOAD_ID_MASK): its frames must agree on its width."""
+    text = layout_mod.DBC.read_text()
+    line = ' SG_ upload_id : 0|16@1+ (1,0) [0|65535] "" HOST'  # UPLOAD_ACK's (the others go to FW)
+    assert text.count(line) == 1
+    bad = tmp_path / "bad.dbc"
+    bad.write_text(text.replace(line, ' SG_ upload_id : 0|15@1+ (1,0) [0|32767] "" HOST'))
+    with pytest.raises(ValueError, match="different widths"):
+        Layout.load(bad)
