@@ -20,10 +20,10 @@ build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
 # Two tiers (README, "Tests"). The fast one leaves out ctest's `slow` label and
-# pytest's `vm` marker (the CAN tier under QEMU, cross-compiled firmware runs).
+# pytest's `vm` and `slow` markers (the CAN tier under QEMU, every README command).
 test: build
 	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) -LE slow
-	@$(PY) -m pytest -q -m "not vm"
+	@$(PY) -m pytest -q -m "not vm and not slow"
 
 test-all: build
 	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)

@@ -3,23 +3,25 @@
 A README's ```sh blocks hold commands to run as written, from the repository
 root; a line ending in `\\` continues on the next. A command's trailing comment
 may say what it should end with: `# exit 1` (the default is 0). Usage
-synopses with placeholders belong in ```text blocks, which are not run. The
-`make` targets themselves are left out here (the tiers run them), and so are
-commands that need CAN interfaces, which run in the vm tier.
+synopses with placeholders belong in ```text blocks, which are not run.
+`make demo` runs into the scratch folder; `make test`, `test-all` and `bench`
+are left out (the tiers are what runs this file; bench has `make bench`);
+commands that need CAN interfaces run in the vm tier.
 
-Each command runs in a scratch folder that links the repository's data, build,
-.venv, sim and tests folders, so what it writes (plan.bin, run.lcm, out/...)
-lands there, not in the checkout.
+A README's commands run in the order shown, in one scratch folder that links
+the repository's folders (data, build, .venv, sim, tests, ...), so what they
+write (plan.bin, run.lcm, out/...) lands there, not in the checkout, and a
+later command may read what an earlier one wrote.
 """
 from __future__ import annotations
 
-import os
 import pathlib
 import re
-import shlex
 import subprocess
 
 import pytest
+
+pytestmark = pytest.mark.slow  # ~2.5 min: make test-all
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 LINKED = ("data", "build", ".venv", "sim", "tests", "docs", "can", "python", "tools", "firmware")
@@ -51,25 +53,44 @@ def readme_commands():
     return out
 
 
-def case_id(c):
-    return f"{c[0]}:{c[1]}"
-
-
 COMMANDS = readme_commands()
+READMES = sorted({c[0] for c in COMMANDS})
 
 
 def test_readmes_show_commands():
     assert len(COMMANDS) >= 10, COMMANDS  # the top-level README alone shows more
 
 
-@pytest.mark.parametrize("readme,line,cmd,want", [
-    pytest.param(*c, marks=[pytest.mark.vm] if "--transport can" in c[2] else [], id=case_id(c))
-    for c in COMMANDS if not c[2].startswith("make ")])
-def test_readme_command_runs(tmp_path, readme, line, cmd, want):
+def needs_can(cmd: str) -> bool:
+    return "--transport can" in cmd
+
+
+def run_in_order(tmp_path, readme, want_can):
+    """A README's commands in the order it shows them, in one scratch folder (a later
+    command may read what an earlier one wrote, as a reader following along would)."""
+    cmds = [c for c in COMMANDS if c[0] == readme and needs_can(c[2]) == want_can]
     for name in LINKED:
-        if (ROOT / name).exists():
+        if (ROOT / name).exists() and not (tmp_path / name).exists():
             (tmp_path / name).symlink_to(ROOT / name)
-    env = {**os.environ, "EXEMPLAR_ROOT": str(ROOT)}
-    r = subprocess.run(["bash", "-c", cmd], cwd=tmp_path, capture_output=True, text=True, timeout=300, env=env)
-    assert r.returncode == want, (f"{readme}:{line}: `{cmd}` exited {r.returncode}, the README says {want}\n"
-                                  f"stdout:\n{r.stdout[-3000:]}\nstderr:\n{r.stderr[-3000:]}")
+    ran = 0
+    for _, line, cmd, want in cmds:
+        if cmd.startswith("make ") and not cmd.startswith("make demo"):
+            continue  # the tiers are what runs this test; bench is `make bench`
+        if cmd.startswith("make demo"):
+            cmd = f"make -C {ROOT} demo OUT={tmp_path}/demo"
+        r = subprocess.run(["bash", "-c", cmd], cwd=tmp_path, capture_output=True, text=True, timeout=900)
+        assert r.returncode == want, (f"{readme}:{line}: `{cmd}` exited {r.returncode}, the README says {want}\n"
+                                      f"stdout:\n{r.stdout[-3000:]}\nstderr:\n{r.stderr[-3000:]}")
+        ran += 1
+    return ran
+
+
+@pytest.mark.parametrize("readme", READMES)
+def test_readme_commands_run(tmp_path, readme):
+    run_in_order(tmp_path, readme, want_can=False)
+
+
+@pytest.mark.vm
+@pytest.mark.parametrize("readme", [r for r in READMES if any(c[0] == r and needs_can(c[2]) for c in COMMANDS)])
+def test_readme_can_commands_run(tmp_path, readme):
+    assert run_in_order(tmp_path, readme, want_can=True) > 0
