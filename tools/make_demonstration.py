@@ -118,7 +118,7 @@ def demonstration(duration: float, rate: float, critical_fraction: float) -> dic
                          "outside (-1, 1) where the profile stays monotone")
     n = int(round(duration * rate))
     if abs(n - duration * rate) > 1e-9:
-        raise ValueError(f"--duration {duration} s is not a whole number of samples at {rate} Hz")
+        raise ValueError(f"--duration-s {duration} is not a whole number of samples at {rate} Hz")
     t = [k / rate for k in range(n + 1)]
     theta = [theta_profile(tk, duration, tumble, a) for tk in t]
     theta[-1] = tumble  # exact end value
@@ -250,7 +250,7 @@ def write(path: pathlib.Path, doc: dict) -> None:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(
+    ap = argparse.ArgumentParser(allow_abbrev=False,
         prog="make_demonstration.py",
         description="Write the canonical tumbling demonstration (exemplar-demonstration v1) and the "
                     "example targets (exemplar-target v1). Deterministic. Format: docs/demonstration-format.md.")
@@ -259,17 +259,17 @@ def main(argv=None) -> int:
     ap.add_argument("--targets-dir", type=pathlib.Path, default=None,
                     help="folder for the target files (default: targets/ beside --out)")
     ap.add_argument("--no-targets", action="store_true", help="write the demonstration only")
-    ap.add_argument("--duration", type=float, default=3.0, help="motion time T in s (default 3)")
-    ap.add_argument("--rate", type=float, default=120.0, help="capture rate in Hz (default 120)")
+    ap.add_argument("--duration-s", type=float, default=3.0, help="motion time T in s (default 3)")
+    ap.add_argument("--rate-hz", type=float, default=120.0, help="capture rate in Hz (default 120)")
     ap.add_argument("--critical-fraction", type=float, default=0.5,
-                    help="fraction of T at which the centre of mass passes over the pivot (default 0.5)")
+                    help="fraction of T at which the centre of mass passes over the pivot, dimensionless (default 0.5)")
     args = ap.parse_args(argv)
     try:
-        if not (args.duration > 0 and args.rate > 0):
-            raise ValueError("--duration and --rate must be positive")
+        if not (args.duration_s > 0 and args.rate_hz > 0):
+            raise ValueError("--duration-s and --rate-hz must be positive")
         if not 0.0 < args.critical_fraction < 1.0:
             raise ValueError("--critical-fraction must be inside (0, 1)")
-        write(args.out, demonstration(args.duration, args.rate, args.critical_fraction))
+        write(args.out, demonstration(args.duration_s, args.rate_hz, args.critical_fraction))
         written = [args.out]
         if not args.no_targets:
             folder = args.targets_dir if args.targets_dir is not None else args.out.parent / "targets"

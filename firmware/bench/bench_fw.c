@@ -207,7 +207,7 @@ int main(int argc, char **argv)
     double seconds = 10.0;
     int i;
     for (i = 1; i < argc; ++i) {
-        if (!strcmp(argv[i], "--seconds") && i + 1 < argc) {
+        if (!strcmp(argv[i], "--duration-s") && i + 1 < argc) {
             seconds = atof(argv[++i]);
         } else if (!strcmp(argv[i], "--plan") && i + 1 < argc) {
             const char *path = argv[++i];
@@ -217,7 +217,7 @@ int main(int argc, char **argv)
                 return 1;
             }
         } else {
-            printf("usage: exemplar-bench-fw [--seconds S] [--plan FILE]\n");
+            printf("usage: exemplar-bench-fw [--duration-s S] [--plan FILE]\n");
             return !strcmp(argv[i], "--help") || !strcmp(argv[i], "-h") ? 0 : 2;
         }
     }

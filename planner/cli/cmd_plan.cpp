@@ -102,12 +102,12 @@ Runner add_plan_command(CLI::App& app) {
   cmd->add_flag("--no-plots{false}", a->plots, "With --report: the JSON documents only (the plots take ~3 s)");
   cmd->add_option("--robot", a->robot, "Robot URDF")->capture_default_str();
   cmd->add_option("--scene", a->scene, "Scene JSON")->capture_default_str();
-  cmd->add_option("--rate", a->options.rate_hz, "Table sample rate (Hz)")->check(CLI::Range(50.0, 1000.0))->capture_default_str();
-  cmd->add_option("--mu-factor", a->options.mu_factor, "Conservative hand friction factor")
+  cmd->add_option("--rate-hz", a->options.rate_hz, "Table sample rate (Hz)")->check(CLI::Range(50.0, 1000.0))->capture_default_str();
+  cmd->add_option("--mu-factor", a->options.mu_factor, "Conservative hand friction factor (dimensionless)")
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
   cmd->add_option("--beta", a->options.beta, "Region quality parameter in (0, 1]")->check(CLI::Range(1e-6, 1.0))->capture_default_str();
   cmd->add_option("--select", a->select, "Contact choice: nearest or center")->check(CLI::IsMember({"nearest", "center"}));
-  cmd->add_option("--preload", a->options.preload_n, "Least normal force of every active hand, N")
+  cmd->add_option("--preload-n", a->options.preload_n, "Least normal force of every active hand, N")
       ->check(CLI::Range(0.0, 100.0))->capture_default_str();
   cmd->add_flag("--arm-clearance,!--no-arm-clearance", a->options.arm_clearance,
                 "IK keeps the arms 1 cm out of the box (default on)");

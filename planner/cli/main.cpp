@@ -96,9 +96,9 @@ int main(int argc, char** argv) {
   sweep->add_option("PROBLEM", problem_path, "Problem JSON")->required();
   sweep->add_option("--vary", vary, "aspect: pivot-to-COM angle of a box (deg); mu: mu_hand; beta: 1/beta")
       ->check(CLI::IsMember({"aspect", "mu", "beta"}));
-  sweep->add_option("--from", from, "First value (default per --vary)");
-  sweep->add_option("--to", to, "Last value");
-  sweep->add_option("--steps", steps, "Number of values")->check(CLI::Range(1, 100000));
+  sweep->add_option("--from", from, "First value, in the unit of the --vary parameter: deg, or dimensionless for mu and beta (default per --vary)");
+  sweep->add_option("--to", to, "Last value, in the unit of --from");
+  sweep->add_option("--steps", steps, "Number of values (a count)")->check(CLI::Range(1, 100000));
   sweep->add_option("-o,--output", out_path, "Write the sweep JSON here (default: stdout)");
   sweep->add_option("--plot", plot_path, "Draw the sweep into this PNG");
   sweep->add_option("--select", select_name, "Contact choice: nearest or center")

@@ -7,12 +7,12 @@
 set -u
 root=$(cd "$(dirname "$0")/../.." && pwd)
 if [[ ${1:-} != --inside ]]; then
-  exec "$root/tests/vcan/run.sh" --buses 5 --timeout 240 -- "$0" --inside
+  exec "$root/tests/vcan/run.sh" --buses 5 --timeout-s 240 -- "$0" --inside
 fi
 bin=$root/build/bin
 ifs=(vcan0 vcan1 vcan2 vcan3 vcan4)
-"$bin/exemplar-sim-can-standin" --lockstep --idle-exit 1.5 "${ifs[@]}" 2>/dev/null & sp=$!
-err=$("$bin/exemplar-sim" --transport can --lockstep --lcm-url memq:// --duration 1 --command-timeout-ms 3000 2>&1)
+"$bin/exemplar-sim-can-standin" --lockstep --idle-exit-s 1.5 "${ifs[@]}" 2>/dev/null & sp=$!
+err=$("$bin/exemplar-sim" --transport can --lockstep --lcm-url memq:// --duration-s 1 --command-timeout-s 3 2>&1)
 rc=$?
 wait $sp
 line=$(grep "exemplar-sim: done:" <<<"$err")

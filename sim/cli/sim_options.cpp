@@ -2,6 +2,7 @@
 #include "sim_options.hpp"
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 
 #include <cstdlib>
 #include <stdexcept>
@@ -34,18 +35,18 @@ SimOptions parse_sim_options(int argc, char** argv) {
   app.add_option("--plan", o.paths.plan, "plan table: start the robot at its q row 0 (default: the scene's home pose)")
       ->check(CLI::ExistingFile);
   app.add_option("--lcm-url", o.lcm_url, "LCM URL (default: LCM_DEFAULT_URL or udpm://239.255.76.67:7667?ttl=0)");
-  app.add_option("--duration", o.loop.duration, "stop after this much simulated time, s (0: run until SIGINT/SIGTERM)")
+  app.add_option("--duration-s", o.loop.duration, "stop after this much simulated time, s (0: run until SIGINT/SIGTERM)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--log-truth", o.log_truth, "also write sim_truth_t to this LCM log file (python: lcm.EventLog)");
   app.add_option("--truth-every", o.truth_every, "publish (and log) sim_truth_t every N steps")
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--stepper", stepper, "ODE stepper: full (dWorldStep) or quick (dWorldQuickStep)")
       ->check(CLI::IsMember({"full", "quick"}))->capture_default_str();
-  app.add_option("--stop-joint-state-at", o.stop_joint_state_at,
+  app.add_option("--stop-joint-state-at-s", o.stop_joint_state_at,
                  "fault injection: from this simulated time (s) on, publish no joint_state_t (the encoder link is cut); "
                  "truth goes on")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--stop-vision-at", o.stop_vision_at,
+  app.add_option("--stop-vision-at-s", o.stop_vision_at,
                  "fault injection: from this simulated time (s) on, publish no box_state_t (the tracker is lost)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--fifo", o.fifo,
@@ -66,22 +67,22 @@ SimOptions parse_sim_options(int argc, char** argv) {
                  "and drives nothing from T, for D s or for good), drive_error:NODE:BIT@T (latches error bit BIT: "
                  "heartbeat ERROR, FEEDBACK error, no torque until REQUEST CLEAR_ERRORS), bad_frames[:N]@T (on every "
                  "bus, for N steps from T: a FEEDBACK of 5 bytes and an unknown id node<<5|0x1F)");
-  int64_t grace_ms = o.can.bus_grace_us / 1000;
-  app.add_option("--can-bus-grace-ms", grace_ms,
-                 "--transport can --lockstep: when some but not all five SERVO frames of a step came, wait this long "
+  double grace_s = static_cast<double>(o.can.bus_grace_us) * 1e-6;
+  app.add_option("--can-bus-grace-s", grace_s,
+                 "--transport can --lockstep: when some but not all five SERVO frames of a step came, wait this long, s, "
                  "for the rest, then step without them (their drives hold their torque; 5 such steps trip their watchdog)")
       ->check(CLI::PositiveNumber)->capture_default_str();
-  int64_t timeout_ms = o.loop.command_timeout_us / 1000;
-  app.add_option("--command-timeout-ms", timeout_ms, "no joint command this long: limp, with a message")
+  double timeout_s = static_cast<double>(o.loop.command_timeout_us) * 1e-6;
+  app.add_option("--command-timeout-s", timeout_s, "no joint command for this long, s: limp, with a message")
       ->check(CLI::PositiveNumber)->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     std::exit(app.exit(e) == 0 ? 0 : 2);
   }
-  o.loop.command_timeout_us = timeout_ms * 1000;
+  o.loop.command_timeout_us = std::llround(timeout_s * 1e6);
   o.can.lockstep = o.loop.lockstep;
-  o.can.bus_grace_us = grace_ms * 1000;
+  o.can.bus_grace_us = std::llround(grace_s * 1e6);
   o.can.interfaces.clear();
   std::string cur;
   for (char c : can_if + ",") {

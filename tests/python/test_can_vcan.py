@@ -23,7 +23,7 @@ def out(tmp_path_factory):
     if not PING.is_file():
         pytest.fail(f"{PING} is missing: build with `make` first", pytrace=False)
     d = tmp_path_factory.mktemp("vcan")
-    r = subprocess.run([str(RUN), "--buses", "2", "--rw", str(d), "--timeout", "240", "--",
+    r = subprocess.run([str(RUN), "--buses", "2", "--rw", str(d), "--timeout-s", "240", "--",
                         sys.executable, str(ROOT / "tests" / "vcan" / "exchange.py"), str(d)],
                        capture_output=True, text=True, timeout=300)
     (d / "run.log").write_text(r.stdout + r.stderr)

@@ -81,8 +81,8 @@ def test_joint_states_stopping_halfway_put_the_firmware_in_safe_mode_within_3_cy
     # comes at 2-3.5 s (vision, planning, the 1 s approach), so mid-plan. The
     # firmware, in lockstep, steps on its own timer 50 ms after the last one.
     out = tmp_path / "cut"
-    r, result = run(repo_root, "box-30x52", out, "--lockstep-timeout", "0.05", "--sim-arg=--stop-joint-state-at",
-                    "--sim-arg=4.2", "--settle", "1.0")
+    r, result = run(repo_root, "box-30x52", out, "--lockstep-timeout-s", "0.05", "--sim-arg=--stop-joint-state-at-s",
+                    "--sim-arg=4.2", "--settle-s", "1.0")
     log = read_log(out / "run.lcm")
     states = log["EXEMPLAR_JOINT_STATE"]
     last = max(m.step for m in states)
@@ -102,7 +102,7 @@ def test_joint_states_stopping_halfway_put_the_firmware_in_safe_mode_within_3_cy
 
 def test_vision_stopping_makes_the_firmware_hold(repo_root, tmp_path):
     out = tmp_path / "blind"
-    r, result = run(repo_root, "box-30x52", out, "--sim-arg=--stop-vision-at", "--sim-arg=4.2", "--settle", "1.0")
+    r, result = run(repo_root, "box-30x52", out, "--sim-arg=--stop-vision-at-s", "--sim-arg=4.2", "--settle-s", "1.0")
     log = read_log(out / "run.lcm")
     last_box = max(m.utime for m in log["EXEMPLAR_BOX_STATE"])
     assert last_box <= 4.2e6 + 20_000, "vision went on after the cut"
@@ -139,7 +139,7 @@ def test_a_corrupt_plan_upload_is_never_armed(repo_root, tmp_path, ns):
         link = FirmwareLink(lc)
     link.wait_alive(5)
     sim = ns.popen([str(repo_root / "build/bin/exemplar-sim"), "--lcm-url", LCM_URL, "--plan", str(plan), "--lockstep",
-                    "--brakes", "--duration", "1.0"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                    "--brakes", "--duration-s", "1.0"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         link.wait_status(lambda s: s.joint_state_step >= 0, 5, "the first joint state")
         ack = link.upload(bytes(bad), check=False)

@@ -49,7 +49,7 @@ def guest_script(d: pathlib.Path) -> str:
     for i, t in enumerate(TARGETS):
         ifs = ",".join(f"vcan{5 * i + b}" for b in range(5))
         lines.append(f"EXEMPLAR_CAN_IF={ifs} {sys.executable} -m exemplar.run {ROOT}/data/demonstration.json "
-                     f"{ROOT}/data/targets/{t}.json --transport can --no-plots --lockstep-timeout 10 "
+                     f"{ROOT}/data/targets/{t}.json --transport can --no-plots --lockstep-timeout-s 10 "
                      f"--out {d}/{t} > {d}/{t}.out 2>&1 &")
         lines.append(f"p{i}=$!")
     for i, t in enumerate(TARGETS):
@@ -67,7 +67,7 @@ def out(tmp_path_factory):
     d = tmp_path_factory.mktemp("closed-loop-can")
     (d / "guest.sh").write_text(guest_script(d))
     t0 = time.monotonic()
-    r = subprocess.run([str(RUN), "--buses", "10", "--rw", str(d), "--timeout", "600", "--", "bash", str(d / "guest.sh")],
+    r = subprocess.run([str(RUN), "--buses", "10", "--rw", str(d), "--timeout-s", "600", "--", "bash", str(d / "guest.sh")],
                        capture_output=True, text=True, timeout=660,
                        env={**os.environ, "EXEMPLAR_VCAN_CPU": os.environ.get("EXEMPLAR_VCAN_CPU", "Nehalem"),
                             "EXEMPLAR_VCAN_TIMES": "1"})

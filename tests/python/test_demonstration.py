@@ -152,7 +152,7 @@ def test_critical_fraction_option_moves_the_critical_point(script, tmp_path):
 
 
 @pytest.mark.parametrize("args", [["--critical-fraction", "1.5"], ["--critical-fraction", "0.05"],
-                                  ["--duration", "-1"], ["--duration", "3.001"]])
+                                  ["--duration-s", "-1"], ["--duration-s", "3.001"]])
 def test_script_rejects_bad_options(script, tmp_path, args):
     r = run_script(script, "--out", tmp_path / "d.json", "--no-targets", *args)
     assert r.returncode != 0

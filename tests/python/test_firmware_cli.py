@@ -23,8 +23,8 @@ def run(fw, *args, timeout=10):
 def test_help(fw):
     r = run(fw, "--help")
     assert r.returncode == 0
-    assert "usage: exemplar-fw --transport lcm [--lcm-url URL] [--rate 1000] [--lockstep] [--plan FILE]" in r.stdout
-    for opt in ("--lockstep-timeout", "--approach", "--robot", "--no-realtime"):
+    assert "usage: exemplar-fw --transport lcm [--lcm-url URL] [--rate-hz 1000] [--lockstep] [--plan FILE]" in r.stdout
+    for opt in ("--lockstep-timeout-s", "--approach-s", "--robot", "--no-realtime"):
         assert opt in r.stdout
 
 
@@ -41,8 +41,8 @@ def test_transports_and_usage_errors(fw):
     assert r.returncode == 2 and "--transport is required" in r.stderr
     r = run(fw, "--transport", "serial")
     assert r.returncode == 2 and "unknown transport" in r.stderr
-    r = run(fw, "--transport", "lcm", "--rate", "0")
-    assert r.returncode == 2 and "--rate" in r.stderr
+    r = run(fw, "--transport", "lcm", "--rate-hz", "0")
+    assert r.returncode == 2 and "--rate-hz" in r.stderr
     r = run(fw, "--transport", "lcm", "--bogus")
     assert r.returncode == 2 and "--bogus" in r.stderr
     r = run(fw, "--transport", "lcm", "--robot", "/nonexistent.urdf")

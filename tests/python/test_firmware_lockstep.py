@@ -172,7 +172,7 @@ def wiggle(k, J):
 
 def test_lockstep_torques_match_the_reference_controller(ns, plan, plan_file):
     approach = 0.2
-    fw, link, lc = start(ns, plan_file, "--approach", approach, "--lockstep-timeout", 0.1)
+    fw, link, lc = start(ns, plan_file, "--approach-s", approach, "--lockstep-timeout-s", 0.1)
     J = plan.joint_count
     peer = Peer(lc, J)
     ref = Reference(plan, approach)
@@ -272,7 +272,7 @@ def test_lockstep_torques_match_the_reference_controller(ns, plan, plan_file):
 
 def run_to_running(ns, plan, plan_file, *args):
     """LOADED -> ARMED (no approach) -> RUNNING; returns (fw, link, peer, ref, k)."""
-    fw, link, lc = start(ns, plan_file, "--approach", 0, "--lockstep-timeout", 5, *args)
+    fw, link, lc = start(ns, plan_file, "--approach-s", 0, "--lockstep-timeout-s", 5, *args)
     J = plan.joint_count
     peer = Peer(lc, J)
     q0 = f32(plan["q"][0])
@@ -349,7 +349,7 @@ def test_faults_put_the_loop_in_safe_mode(ns, plan, plan_file, defect, bit):
 
 
 def test_commands_refused_with_reasons(ns, plan, plan_file):
-    fw, link, lc = start(ns, plan_file, "--approach", 0)
+    fw, link, lc = start(ns, plan_file, "--approach-s", 0)
     peer = Peer(lc, plan.joint_count)
     from exemplar.run.fw_upload import CommandRefused
 

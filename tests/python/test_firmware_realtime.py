@@ -65,8 +65,8 @@ def test_stale_joint_state_faults_within_3_cycles(ns, plan_file):
 
     plan = read_plan(plan_file)
     J = plan.joint_count
-    fw = FirmwareProcess(FW, ["--transport", "lcm", "--lcm-url", LCM_URL, "--rate", 50, "--plan", plan_file,
-                              "--approach", 0.2], ns=ns)
+    fw = FirmwareProcess(FW, ["--transport", "lcm", "--lcm-url", LCM_URL, "--rate-hz", 50, "--plan", plan_file,
+                              "--approach-s", 0.2], ns=ns)
     lc = ns.lcm()
     link = FirmwareLink(lc)
     cmds = []

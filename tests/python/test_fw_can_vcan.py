@@ -47,7 +47,7 @@ def out(tmp_path_factory, plan_file, fw):
         pytest.fail(f"{EMU} is missing: build with `make` first", pytrace=False)
     d = tmp_path_factory.mktemp("fw-can")
     shutil.copy(plan_file, d / "plan.bin")  # the VM's /tmp is its own: the plan goes in the shared dir
-    r = subprocess.run([str(RUN), "--buses", "5", "--rw", str(d), "--timeout", "200", "--",
+    r = subprocess.run([str(RUN), "--buses", "5", "--rw", str(d), "--timeout-s", "200", "--",
                         sys.executable, str(ROOT / "tests" / "vcan" / "fw_scenarios.py"), str(d / "plan.bin"), str(d)],
                        capture_output=True, text=True, timeout=260)
     (d / "run.log").write_text(r.stdout + r.stderr)
@@ -158,7 +158,7 @@ def replay_over_lcm(ns, plan_file, r, rows, approach):
     import select
     import time
 
-    fw = FirmwareProcess(FW, ["--transport", "lcm", "--lcm-url", LCM_URL, "--lockstep", "--approach", approach,
+    fw = FirmwareProcess(FW, ["--transport", "lcm", "--lcm-url", LCM_URL, "--lockstep", "--approach-s", approach,
                               "--plan", plan_file], ns=ns)
     lc = ns.lcm()
     link = FirmwareLink(lc)

@@ -89,7 +89,7 @@ class FakeLink(Link):
         self._tick()
 
     def wait(self, pred, what, timeout=None):
-        timeout = self.args.timeout if timeout is None else timeout
+        timeout = self.args.timeout_s if timeout is None else timeout
         for _ in range(int(timeout * 1e6 / TICK_US) + 1):
             v = pred()
             if v:
@@ -184,7 +184,7 @@ class FakeJudge:
 
 def make_args(tmp_path, *extra):
     return parser().parse_args([str(ROOT / "data/demonstration.json"), str(ROOT / "data/targets/box-30x52.json"),
-                                "--out", str(tmp_path / "run"), "--no-plots", "--no-perceive", "--timeout", "2",
+                                "--out", str(tmp_path / "run"), "--no-plots", "--no-perceive", "--timeout-s", "2",
                                 *extra])
 
 

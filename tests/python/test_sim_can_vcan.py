@@ -45,7 +45,7 @@ def out(tmp_path_factory):
         if not b.is_file():
             pytest.fail(f"{b} is missing: build with `make` first", pytrace=False)
     d = tmp_path_factory.mktemp("simcan")
-    r = subprocess.run([str(RUN), "--buses", "5", "--rw", str(d), "--timeout", "200", "--", str(RUNS), str(d)],
+    r = subprocess.run([str(RUN), "--buses", "5", "--rw", str(d), "--timeout-s", "200", "--", str(RUNS), str(d)],
                        capture_output=True, text=True, timeout=260)
     (d / "run.log").write_text(r.stdout + r.stderr)
     if r.returncode != 0:

@@ -50,7 +50,7 @@ def test_forward_kinematics_matches_the_simulators_hands(falling_box_log):
 
 def test_filmstrip_png_and_gif(falling_box_log, tmp_path):
     png, gif = tmp_path / "strip.png", tmp_path / "strip.gif"
-    p = subprocess.run([PY, "-m", "exemplar.plots.filmstrip", str(falling_box_log), str(png), "--gif", str(gif), "--every", "0.3"],
+    p = subprocess.run([PY, "-m", "exemplar.plots.filmstrip", str(falling_box_log), str(png), "--gif", str(gif), "--every-s", "0.3"],
                        capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert p.returncode == 0, p.stderr
     data = png.read_bytes()

@@ -141,7 +141,7 @@ def scenario_lockstep(ns, args):
     """One lockstep run; `order` sim-first or peer-first with a delay between."""
     steps, workdir = args["steps"], pathlib.Path(args["workdir"])
     log = workdir / f"truth-{args['tag']}.lcm"
-    sim_args = ["--lockstep", "--duration", str(steps / 1000.0), "--plan", args["plan"],
+    sim_args = ["--lockstep", "--duration-s", str(steps / 1000.0), "--plan", args["plan"],
                 "--scenario", args["scenario"], "--log-truth", str(log)]
     stderr = workdir / f"sim-{args['tag']}.err"
     peer = None
@@ -172,7 +172,7 @@ def scenario_missing(ns, args):
     """The peer answers `silent_from` steps, then stays silent for `silent_for` s, then answers again."""
     workdir = pathlib.Path(args["workdir"])
     stderr = workdir / "sim-missing.err"
-    sim = start_sim(ns, ["--lockstep", "--duration", str(args["steps"] / 1000.0), "--plan", args["plan"]], stderr)
+    sim = start_sim(ns, ["--lockstep", "--duration-s", str(args["steps"] / 1000.0), "--plan", args["plan"]], stderr)
     peer = Peer(ns, silent_from=args["silent_from"], silent_for=args["silent_for"])
     peer.spin(60, until=lambda: args["steps"] in peer.truth)
     rc = finish(sim)
@@ -195,7 +195,7 @@ def scenario_real_time(ns, args):
     """Without --lockstep: the peer answers whatever it receives; count the steps in wall time."""
     workdir = pathlib.Path(args["workdir"])
     stderr = workdir / "sim-rt.err"
-    sim = start_sim(ns, ["--duration", str(args["seconds"]), "--plan", args["plan"]], stderr)
+    sim = start_sim(ns, ["--duration-s", str(args["seconds"]), "--plan", args["plan"]], stderr)
     peer = Peer(ns)
     peer.spin(30, until=lambda: sim.poll() is not None)
     rc = finish(sim)

@@ -17,7 +17,7 @@
  *   --clear NODE@R    send REQUEST CLEAR_ERRORS to drive NODE in round R
  *   --bad@R           in round R, on torso: a SERVO_TORSO of 5 bytes and the
  *                     unknown id 0x006, before the real SERVO_TORSO
- *   --idle-exit S     exit when no FEEDBACK came for S s (default 2; 20 for the first)
+ *   --idle-exit-s S   exit when no FEEDBACK came for S s (default 2; 20 for the first)
  *   --out FILE        a JSON summary (rounds, dead and revived drives)
  * Round r is the r-th distinct FEEDBACK seq seen (lockstep) or the r-th cycle. */
 #define _GNU_SOURCE
@@ -142,7 +142,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--mute") && i + 1 < argc) sscanf(argv[++i], "%d:%ld:%ld", &mute_bus, &mute_r0, &mute_r1);
         else if (!strcmp(argv[i], "--clear") && i + 1 < argc) sscanf(argv[++i], "%d@%ld", &clear_node, &clear_round);
         else if (!strncmp(argv[i], "--bad@", 6)) bad_round = atol(argv[i] + 6);
-        else if (!strcmp(argv[i], "--idle-exit") && i + 1 < argc) idle_exit = atof(argv[++i]);
+        else if (!strcmp(argv[i], "--idle-exit-s") && i + 1 < argc) idle_exit = atof(argv[++i]);
         else if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
         else if (argv[i][0] != '-' && nif < (int)NB) ifs[nif++] = argv[i];
         else {

@@ -10,7 +10,7 @@
 #             bad SERVO_TORSO and an unknown id in round 100
 #   realtime  0.25 s simulated in real time; the stand-in mutes bus 1
 #             (r_shoulder) while the simulator is at steps 80..139
-# Both runs take --command-timeout-ms 3000 (and lockstep --can-bus-grace-ms 40):
+# Both runs take --command-timeout-s 3 (and lockstep --can-bus-grace-s 0.04):
 # on a loaded 2-core host the VM's processes stall now and then for 100 ms, and
 # the loop's own limp episode is not what these runs test.
 # Usage: can_vcan_runs.sh OUT [RUN...]   (default: both runs)
@@ -26,7 +26,7 @@ one_run() {  # NAME "SIM ARGS" "STANDIN ARGS"
   mkdir -p "$d" && cd "$d" || return 1
   candump -l "${ifs[@]}" 2>candump.err & local cd=$!
   sleep 0.2
-  "$bin/exemplar-sim-can-standin" $3 --out standin.json --idle-exit 1.5 "${ifs[@]}" 2>standin.err & local sp=$!
+  "$bin/exemplar-sim-can-standin" $3 --out standin.json --idle-exit-s 1.5 "${ifs[@]}" 2>standin.err & local sp=$!
   local t0=$(date +%s.%N)
   "$bin/exemplar-sim" --transport can --can-if "$(IFS=,; echo "${ifs[*]}")" --lcm-url memq:// \
       --log-truth truth.lcm $2 2>sim.err
@@ -42,9 +42,9 @@ one_run() {  # NAME "SIM ARGS" "STANDIN ARGS"
 for r in "${runs[@]}"; do
   case $r in
     lockstep) one_run lockstep \
-        "--lockstep --duration 0.6 --command-timeout-ms 3000 --can-bus-grace-ms 40 --can-fault drive_error:8:2@0.2 --can-fault bad_frames@0.25 --can-fault drive_silent:17@0.45" \
+        "--lockstep --duration-s 0.6 --command-timeout-s 3 --can-bus-grace-s 0.04 --can-fault drive_error:8:2@0.2 --can-fault bad_frames@0.25 --can-fault drive_silent:17@0.45" \
         "--lockstep --mute 2:300:330 --clear 8@350 --bad@100" ;;
-    realtime) one_run realtime "--duration 0.25 --command-timeout-ms 3000" "--mute 1:80:140" ;;
+    realtime) one_run realtime "--duration-s 0.25 --command-timeout-s 3" "--mute 1:80:140" ;;
     *) echo "can_vcan_runs.sh: unknown run $r" >&2; status=2 ;;
   esac
 done

@@ -4,7 +4,7 @@
  * The "robot" is kinematic: joint j sits at q0_j + 0.01 sin(0.0137 k + 0.7 j)
  * whatever the torques; the measured torque is the one last applied.
  *
- *   lockstep --log FILE [--q0 a,b,...] [--steps N] [--timeout S] [--box-every N]
+ *   lockstep --log FILE [--q0 a,b,...] [--steps N] [--timeout-s S] [--box-every N]
  *            [--silence-node N --after-torque M] [--error-node N --after-torque M]
  *            [--junk-at K] [--stop-after-torque M]
  *       step k: BOX_STATE (every N steps), every drive's FEEDBACK seq k mod 256,
@@ -15,7 +15,7 @@
  *       frames of a bad length / unknown id (plus two the kernel filters drop);
  *       it stops by itself after M steps in TORQUE if asked.
  *       Exits 0 on SIGTERM/SIGINT or after N steps, 3 when no SERVO came for S s.
- *   echo [--q0 ...] [--seconds S] [--log FILE]
+ *   echo [--q0 ...] [--duration-s S] [--log FILE]
  *       real time: each SERVO frame is answered at once by its bus's FEEDBACKs
  *       with the same seq; BOX_STATE every 16 ms, HEARTBEATs every 10 ms; the
  *       log has "t_us seq mode" per SERVO_TORSO frame.
@@ -220,7 +220,7 @@ static int lockstep(int argc, char **argv)
         if (!strcmp(argv[i], "--log")) log_path = argv[++i];
         else if (!strcmp(argv[i], "--q0")) parse_q0(argv[++i]);
         else if (!strcmp(argv[i], "--steps")) steps = atol(v), ++i;
-        else if (!strcmp(argv[i], "--timeout")) timeout = atof(v), ++i;
+        else if (!strcmp(argv[i], "--timeout-s")) timeout = atof(v), ++i;
         else if (!strcmp(argv[i], "--box-every")) box_every = atoi(v), ++i;
         else if (!strcmp(argv[i], "--silence-node")) silence_node = atoi(v), ++i;
         else if (!strcmp(argv[i], "--error-node")) error_node = atoi(v), ++i;
@@ -319,7 +319,7 @@ static int echo(int argc, char **argv)
     FILE *log = NULL;
     for (i = 2; i < argc; ++i) {
         if (!strcmp(argv[i], "--q0") && i + 1 < argc) parse_q0(argv[++i]);
-        else if (!strcmp(argv[i], "--seconds") && i + 1 < argc) seconds = atof(argv[++i]);
+        else if (!strcmp(argv[i], "--duration-s") && i + 1 < argc) seconds = atof(argv[++i]);
         else if (!strcmp(argv[i], "--log") && i + 1 < argc) log = fopen(argv[++i], "w");
     }
     t_end = now_s() + seconds;

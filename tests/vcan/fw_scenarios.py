@@ -140,7 +140,7 @@ def run(host, out, plan_path, q0):
     plan = pathlib.Path(plan_path).read_bytes()
     # a step waits up to 5 s for its 17 FEEDBACK frames: on a loaded host a TCG vCPU can
     # stall for tenths of a second, and this run must have a joint state in every step
-    sc = Scenario(host, out, "run", ["--lockstep", "--approach", "0.2", "--can-step-timeout", "5"],
+    sc = Scenario(host, out, "run", ["--lockstep", "--approach-s", "0.2", "--can-step-timeout-s", "5"],
                   ["lockstep", "--q0", q0, "--junk-at", 50, "--stop-after-torque", RUN_TORQUE_STEPS])
     r = sc.rec
     r["cut"] = host.upload(plan, stop_after_frames=300)
@@ -169,7 +169,7 @@ def flooder(bus, seconds):
 
 
 def fault(host, out, plan_path, q0, name, emu_fault):
-    sc = Scenario(host, out, name, ["--lockstep", "--plan", plan_path, "--approach", "5", "--can-step-timeout", "0.2"],
+    sc = Scenario(host, out, name, ["--lockstep", "--plan", plan_path, "--approach-s", "5", "--can-step-timeout-s", "0.2"],
                   ["lockstep", "--q0", q0, *emu_fault, "--after-torque", 100])
     r = sc.rec
     # on vcan2 (r_forearm): node 9's FEEDBACK, SERVO_R_FOREARM, FW_HEARTBEAT; a big receive
@@ -191,8 +191,8 @@ def fault(host, out, plan_path, q0, name, emu_fault):
 def flood(host, out, plan_path, q0):
     # a step waits up to 5 s for its feedback: under TCG on a loaded host a starved process
     # can stall for tenths of a second, which is not what this scenario is about
-    sc = Scenario(host, out, "flood", ["--lockstep", "--plan", plan_path, "--approach", "60",
-                                       "--can-step-timeout", "5"], ["lockstep", "--q0", q0])
+    sc = Scenario(host, out, "flood", ["--lockstep", "--plan", plan_path, "--approach-s", "60",
+                                       "--can-step-timeout-s", "5"], ["lockstep", "--q0", q0])
     r = sc.rec
     host.wait(lambda s: s["cycles"] > 20, 10.0, "flood: the first steps")
     r["arm"] = host.command("arm")
@@ -208,8 +208,8 @@ def realtime(host, out, plan_path, q0):
     # 200 Hz: under TCG one process answering for all 17 drives (17 frames, ~20-50 us per
     # syscall) and the VM's timer (ms of lateness) do not fit a 1 ms cycle; the protocol
     # does not depend on the rate
-    sc = Scenario(host, out, "realtime", ["--plan", plan_path, "--approach", "60", "--rate", RT_RATE],
-                  ["echo", "--q0", q0, "--seconds", "30"], emu_prefix=["chrt", "-f", "70"])
+    sc = Scenario(host, out, "realtime", ["--plan", plan_path, "--approach-s", "60", "--rate-hz", RT_RATE],
+                  ["echo", "--q0", q0, "--duration-s", "30"], emu_prefix=["chrt", "-f", "70"])
     r = sc.rec
     host.wait(lambda s: s["cycles"] > 50, 10.0, "realtime: the first cycles")
     for _ in range(5):  # a joint state at most 2 cycles old is needed; TCG can stall the drives

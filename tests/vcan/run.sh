@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# tests/vcan/run.sh [--buses N] [--rw DIR]... [--timeout S] [--vm] -- CMD ARGS...
+# tests/vcan/run.sh [--buses N] [--rw DIR]... [--timeout-s S] [--vm] -- CMD ARGS...
 #
 # Runs CMD with CAN FD virtual buses vcan0..vcan{N-1} up (MTU 72) and returns
 # its exit status, its stdout on stdout and its stderr on stderr.
@@ -25,10 +25,10 @@ while (($#)); do
   case $1 in
     --buses) buses=$2; shift 2 ;;
     --rw) rw+=("$(cd "$2" 2>/dev/null && pwd)") || cannot "--rw $2: no such directory"; shift 2 ;;
-    --timeout) timeout=$2; shift 2 ;;
+    --timeout-s) timeout=$2; shift 2 ;;
     --vm) mode=vm; shift ;;
     --) shift; break ;;
-    *) cannot "unknown option $1 (usage: run.sh [--buses N] [--rw DIR]... [--timeout S] [--vm] -- CMD ARGS...)" ;;
+    *) cannot "unknown option $1 (usage: run.sh [--buses N] [--rw DIR]... [--timeout-s S] [--vm] -- CMD ARGS...)" ;;
   esac
 done
 (($#)) || cannot "no command given (usage: run.sh [--buses N] -- CMD ARGS...)"
@@ -125,7 +125,7 @@ while kill -0 $qpid 2>/dev/null; do
   if (( $(date +%s) > deadline )); then
     kill $qpid 2>/dev/null
     wait $t1 $t2 2>/dev/null
-    say "CANNOT FINISH: the VM ran past --timeout ${timeout}s; killed. Console:"
+    say "CANNOT FINISH: the VM ran past --timeout-s ${timeout}; killed. Console:"
     tail -n 20 "$res/console.log" >&2
     exit 124
   fi

@@ -15,37 +15,38 @@
 static void usage(FILE *f)
 {
     fprintf(f,
-            "usage: exemplar-fw --transport lcm [--lcm-url URL] [--rate 1000] [--lockstep] [--plan FILE]\n"
-            "       exemplar-fw --transport can [--can-if IF0,IF1,IF2,IF3,IF4] [--rate 1000] [--lockstep] ...\n"
+            "usage: exemplar-fw --transport lcm [--lcm-url URL] [--rate-hz 1000] [--lockstep] [--plan FILE]\n"
+            "       exemplar-fw --transport can [--can-if IF0,IF1,IF2,IF3,IF4] [--rate-hz 1000] [--lockstep] ...\n"
             "\n"
             "The Exemplar servo loop (Fig 11) on Linux: the portable C99 core with an LCM\n"
             "or a SocketCAN (CAN FD) transport, on its own absolute-time timer (SCHED_FIFO\n"
             "when allowed) or in lockstep with a simulator. Channels and messages:\n"
             "lcmtypes/README.md, can/README.md; states, faults, control law: firmware/README.md.\n"
             "\n"
-            "  --transport T        lcm or can\n"
-            "  --lcm-url URL        LCM provider URL (default: LCM's, or $LCM_DEFAULT_URL)\n"
-            "  --can-if LIST        the five CAN FD interfaces in the DBC's bus order (torso,\n"
-            "                       r_shoulder, r_forearm, l_shoulder, l_forearm)\n"
-            "                       (default vcan0,vcan1,vcan2,vcan3,vcan4)\n"
-            "  --can-step-timeout S can lockstep: a step whose FEEDBACK frames stay incomplete\n"
-            "                       this long runs without a joint state (default 0.05)\n"
-            "  --rate HZ            control rate in Hz (default 1000)\n"
-            "  --lockstep           one control step per joint_state_t received (can: per\n"
-            "                       complete set of FEEDBACK frames), answered with the\n"
-            "                       joint_command_t (can: SERVO frames) of the same step\n"
-            "  --plan FILE          load this plan table at start (state LOADED)\n"
-            "  --robot URDF         robot whose plans are accepted: identity = CRC-32 of the\n"
-            "                       file (default %s)\n"
-            "  --joints N           the robot's actuated joints (default %d)\n"
-            "  --approach S         ARMED: seconds to move to the plan's first pose (default 1)\n"
+            "  --transport T           lcm or can\n"
+            "  --lcm-url URL           LCM provider URL (default: LCM's, or $LCM_DEFAULT_URL)\n"
+            "  --can-if LIST           the five CAN FD interfaces in the DBC's bus order (torso,\n"
+            "                          r_shoulder, r_forearm, l_shoulder, l_forearm)\n"
+            "                          (default vcan0,vcan1,vcan2,vcan3,vcan4)\n"
+            "  --can-step-timeout-s S  can lockstep: a step whose FEEDBACK frames stay\n"
+            "                          incomplete this long (s) runs without a joint state\n"
+            "                          (default 0.05)\n"
+            "  --rate-hz HZ            control rate in Hz (default 1000)\n"
+            "  --lockstep              one control step per joint_state_t received (can: per\n"
+            "                          complete set of FEEDBACK frames), answered with the\n"
+            "                          joint_command_t (can: SERVO frames) of the same step\n"
+            "  --plan FILE             load this plan table at start (state LOADED)\n"
+            "  --robot URDF            robot whose plans are accepted: identity = CRC-32 of the\n"
+            "                          file (default %s)\n"
+            "  --joints N              the robot's actuated joints, a count (default %d)\n"
+            "  --approach-s S          ARMED: seconds to move to the plan's first pose (default 1)\n"
             "  --joint-stale-cycles N  cycles in a row without a joint state that fault the\n"
-            "                       loop (default 3)\n"
-            "  --lockstep-timeout S lockstep: without a joint state for S seconds while\n"
-            "                       driving, step on the timer (faults follow) (default 0.5)\n"
-            "  --no-realtime        do not try SCHED_FIFO / mlockall\n"
-            "  --quiet              no progress lines on stderr\n"
-            "  -h, --help           this text\n",
+            "                          loop, a count (default 3)\n"
+            "  --lockstep-timeout-s S  lockstep: without a joint state for S seconds while\n"
+            "                          driving, step on the timer (faults follow) (default 0.5)\n"
+            "  --no-realtime           do not try SCHED_FIFO / mlockall\n"
+            "  --quiet                 no progress lines on stderr\n"
+            "  -h, --help              this text\n",
             EXEMPLAR_FW_DEFAULT_URDF, EXEMPLAR_FW_ROBOT_JOINTS);
 }
 
@@ -88,10 +89,10 @@ int fw_parse_options(int argc, char **argv, fw_options_t *o)
             o->lcm_url = argv[++i];
         } else if (!strcmp(a, "--can-if") && next) {
             o->can_ifs = argv[++i];
-        } else if (!strcmp(a, "--can-step-timeout")) {
+        } else if (!strcmp(a, "--can-step-timeout-s")) {
             if (!number(a, next, 0.0001, 60.0, &o->can_step_timeout_s)) return 2;
             ++i;
-        } else if (!strcmp(a, "--rate")) {
+        } else if (!strcmp(a, "--rate-hz")) {
             if (!number(a, next, 1.0, 20000.0, &o->rate_hz)) return 2;
             ++i;
         } else if (!strcmp(a, "--lockstep")) {
@@ -104,14 +105,14 @@ int fw_parse_options(int argc, char **argv, fw_options_t *o)
             if (!number(a, next, 1.0, 24.0, &v)) return 2;
             o->joints = (int)v;
             ++i;
-        } else if (!strcmp(a, "--approach")) {
+        } else if (!strcmp(a, "--approach-s")) {
             if (!number(a, next, 0.0, 60.0, &o->approach_s)) return 2;
             ++i;
         } else if (!strcmp(a, "--joint-stale-cycles")) {
             if (!number(a, next, 1.0, 1000.0, &v)) return 2;
             o->joint_stale_cycles = (int)v;
             ++i;
-        } else if (!strcmp(a, "--lockstep-timeout")) {
+        } else if (!strcmp(a, "--lockstep-timeout-s")) {
             if (!number(a, next, 0.001, 3600.0, &o->lockstep_timeout_s)) return 2;
             ++i;
         } else if (!strcmp(a, "--no-realtime")) {

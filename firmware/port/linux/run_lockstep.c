@@ -2,7 +2,7 @@
  * once (in the LCM handler, app_on_joint_state) and is answered with the
  * joint_command_t of step k; the core's clock is the simulated time
  * (joint_state_t.utime). Status still goes out at 10 Hz of wall time. If the
- * joint states stop for --lockstep-timeout while the loop drives the robot,
+ * joint states stop for --lockstep-timeout-s while the loop drives the robot,
  * it steps on its own timer at the nominal period with no new joint state, so
  * the stale-state fault latches within 3 cycles and safe-mode commands keep
  * going out. */

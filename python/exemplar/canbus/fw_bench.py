@@ -5,10 +5,10 @@ vcan buses inside tests/vcan/run.sh (QEMU/TCG where the kernel has no vcan):
   lockstep   N steps as fast as the two processes go: steps/s, i.e. wall time per
              simulated second, and the firmware's per-cycle CAN handling time
              (read + decode every frame of the cycle; pack + send the five SERVO frames)
-  timer      the 1 kHz timer for S seconds, the drives answering every SERVO frame:
+  timer      the 1 kHz timer for S seconds (--duration-s), the drives answering every SERVO frame:
              cycles, overruns, the same per-cycle times
 
-    python -m exemplar.canbus.fw_bench [--steps N] [--seconds S]
+    python -m exemplar.canbus.fw_bench [--steps N] [--duration-s S]
 Exit status non-zero if it could not be measured (and why).
 """
 import argparse
@@ -33,7 +33,7 @@ sleep 0.3
 kill $FW; wait $FW
 {FW} --transport can > {d}/rt.fw 2>&1 & FW=$!
 sleep 0.3
-chrt -f 70 {EMU} echo --seconds {seconds} > {d}/rt.emu 2>&1 || exit 4
+chrt -f 70 {EMU} echo --duration-s {seconds} > {d}/rt.emu 2>&1 || exit 4
 kill $FW; wait $FW
 """
 
@@ -45,17 +45,18 @@ def per_cycle(text):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=3000)
-    ap.add_argument("--seconds", type=float, default=3.0)
+    ap = argparse.ArgumentParser(prog="python -m exemplar.canbus.fw_bench", allow_abbrev=False,
+                                 description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=3000, help="lockstep steps, a count (default 3000)")
+    ap.add_argument("--duration-s", type=float, default=3.0, help="s on the 1 kHz timer (default 3)")
     a = ap.parse_args(argv)
     for exe in (FW, EMU):
         if not exe.is_file():
             print(f"firmware on CAN: NOT MEASURED: {exe} is missing (make build)")
             return 1
     with tempfile.TemporaryDirectory(prefix="can-fw-bench-") as d:
-        r = subprocess.run([str(RUN), "--buses", "5", "--rw", d, "--timeout", "300", "--",
-                            "bash", "-c", script(d, a.steps, a.seconds)],
+        r = subprocess.run([str(RUN), "--buses", "5", "--rw", d, "--timeout-s", "300", "--",
+                            "bash", "-c", script(d, a.steps, a.duration_s)],
                            capture_output=True, text=True, timeout=400, env={**os.environ, "EXEMPLAR_VCAN_TIMES": "1"})
         p = pathlib.Path(d)
         outs = {n: (p / n).read_text() if (p / n).exists() else "" for n in ("ls.fw", "rt.fw", "rt.emu")}
@@ -73,7 +74,7 @@ def main(argv=None):
     print(f"Firmware on CAN FD, 5 vcan buses, 17 drives + vision in C ({where}; TCG runs C ~7x slower):")
     print(f"  lockstep, {len(ts)} steps: {sps:.0f} steps/s = {1000.0 / sps:.2f} s of wall time per simulated s; "
           f"per cycle rx median {ls[0]:.0f} us (p99 {ls[1]:.0f}), tx median {ls[3]:.0f} us (p99 {ls[4]:.0f})")
-    print(f"  timer 1 kHz, {a.seconds:g} s: {cyc.group(1)} cycles, {cyc.group(2)} overruns; "
+    print(f"  timer 1 kHz, {a.duration_s:g} s: {cyc.group(1)} cycles, {cyc.group(2)} overruns; "
           f"per cycle rx median {rt[0]:.0f} us (p99 {rt[1]:.0f}), tx median {rt[3]:.0f} us (p99 {rt[4]:.0f})")
     return 0
 

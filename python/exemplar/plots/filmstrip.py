@@ -1,8 +1,8 @@
 """Draw a simulated run like the paper's Fig 10: the humanoid and the box at
 fixed intervals, side by side, from a recorded LCM log of sim_truth_t.
 
-    python -m exemplar.plots.filmstrip LOG.lcm OUT.png [--gif OUT.gif] [--every S | --frames N]
-                                 [--robot URDF] [--azimuth DEG] [--elevation DEG]
+    python -m exemplar.plots.filmstrip LOG.lcm OUT.png [--gif OUT.gif] [--every-s S | --frames N]
+                                 [--robot URDF] [--azimuth-deg DEG] [--elevation-deg DEG]
 
 LOG.lcm: an LCM event log (lcm.EventLog) with EXEMPLAR_SIM_TRUTH events, e.g.
 written by `exemplar-sim --log-truth LOG.lcm`. Each frame is an orthographic
@@ -10,7 +10,7 @@ view from in front of the robot (slightly from its left and above by
 default): the robot's visual shapes from the URDF (spheres, cylinders, boxes)
 posed by forward kinematics of the logged joint angles, the box prism from
 the logged pose and outline, the table top, and each hand's contact force on
-the box as an arrow (1 cm per 2 N) while it touches. Frames are `--every`
+the box as an arrow (1 cm per 2 N) while it touches. Frames are `--every-s`
 seconds apart (default: 8 frames over the log); --gif also writes an animation
 (15 frames per second of simulated time).
 
@@ -236,36 +236,36 @@ def write_gif(msgs, robot, view, table, lo, hi, path, fps=15):
 # ----------------------------------------------------------------------------- command line
 
 def parser():
-    p = argparse.ArgumentParser(prog="python -m exemplar.plots.filmstrip", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python -m exemplar.plots.filmstrip", allow_abbrev=False, description=__doc__.split("\n\n")[0])
     p.add_argument("log", help="LCM log with EXEMPLAR_SIM_TRUTH (exemplar-sim --log-truth)")
     p.add_argument("out", help="PNG to write")
     p.add_argument("--gif", help="also write an animated GIF here")
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--every", type=float, help="seconds between frames (the paper: 0.33 and 0.67)")
-    g.add_argument("--frames", type=int, default=8, help="number of frames over the log (default 8)")
-    p.add_argument("--start", type=float, help="first frame at this log time (s of sim_truth_t.utime; default: the log's first)")
-    p.add_argument("--end", type=float, help="last frame at or before this log time (s; default: the log's last)")
+    g.add_argument("--every-s", type=float, help="seconds between frames (the paper: 0.33 and 0.67)")
+    g.add_argument("--frames", type=int, default=8, help="number of frames over the log, a count (default 8)")
+    p.add_argument("--start-s", type=float, help="first frame at this log time (s of sim_truth_t.utime; default: the log's first)")
+    p.add_argument("--end-s", type=float, help="last frame at or before this log time (s; default: the log's last)")
     p.add_argument("--robot", default=str(DEFAULT_ROBOT), help="the URDF the log was simulated with")
-    p.add_argument("--azimuth", type=float, default=25.0, help="degrees from straight in front, toward the robot's left")
-    p.add_argument("--elevation", type=float, default=12.0, help="degrees above the horizontal")
+    p.add_argument("--azimuth-deg", type=float, default=25.0, help="degrees from straight in front, toward the robot's left")
+    p.add_argument("--elevation-deg", type=float, default=12.0, help="degrees above the horizontal")
     return p
 
 
 def draw(args):
-    if args.every is not None and not args.every > 0:
-        raise ValueError("--every must be positive")
+    if args.every_s is not None and not args.every_s > 0:
+        raise ValueError("--every-s must be positive")
     msgs = read_truth(args.log)
-    if args.start is not None or args.end is not None:
-        lo = -np.inf if args.start is None else args.start * 1e6
-        hi = np.inf if args.end is None else args.end * 1e6
+    if args.start_s is not None or args.end_s is not None:
+        lo = -np.inf if args.start_s is None else args.start_s * 1e6
+        hi = np.inf if args.end_s is None else args.end_s * 1e6
         msgs = [m for m in msgs if lo <= m.utime <= hi]
         if not msgs:
-            raise ValueError(f"no sim_truth_t between {args.start} and {args.end} s")
+            raise ValueError(f"no sim_truth_t between {args.start_s} and {args.end_s} s")
     robot = Robot(args.robot)
     if msgs[0].num_joints != len(robot.actuated):
         raise ValueError(f"the log has {msgs[0].num_joints} joints, the robot {len(robot.actuated)}")
-    filmstrip(msgs, robot, args.out, every=args.every, frames=args.frames, azimuth=args.azimuth,
-              elevation=args.elevation, gif=args.gif)
+    filmstrip(msgs, robot, args.out, every=args.every_s, frames=args.frames, azimuth=args.azimuth_deg,
+              elevation=args.elevation_deg, gif=args.gif)
 
 
 def main(argv=None):

@@ -79,9 +79,9 @@ def bench_can(target) -> int:
     cpu = os.environ.get("EXEMPLAR_VCAN_CPU", "Nehalem")
     with tempfile.TemporaryDirectory(prefix="run-can-bench-") as d:
         t0 = time.monotonic()
-        r = subprocess.run([str(ROOT / "tests" / "vcan" / "run.sh"), "--buses", "5", "--rw", d, "--timeout", "600", "--",
+        r = subprocess.run([str(ROOT / "tests" / "vcan" / "run.sh"), "--buses", "5", "--rw", d, "--timeout-s", "600", "--",
                             sys.executable, "-m", "exemplar.run", str(ROOT / "data" / "demonstration.json"), target,
-                            "--transport", "can", "--no-plots", "--lockstep-timeout", "10", "--out", f"{d}/run"],
+                            "--transport", "can", "--no-plots", "--lockstep-timeout-s", "10", "--out", f"{d}/run"],
                            capture_output=True, text=True, timeout=700,
                            env={**os.environ, "EXEMPLAR_VCAN_CPU": cpu, "EXEMPLAR_VCAN_TIMES": "1"})
         wall = time.monotonic() - t0

@@ -23,7 +23,7 @@ QEMU VM). The parts:
   run has ~150 000; the caller decodes OUT/candump.log on the host instead).
 
 Waits are on progress, not on wall time: a part "did not answer" (exit 3) when the
-firmware's cycle count stops moving for --timeout s or a process exits; under TCG
+firmware's cycle count stops moving for --timeout-s seconds or a process exits; under TCG
 a simulated second takes ~12 s of wall time.
 """
 from __future__ import annotations
@@ -44,8 +44,8 @@ from exemplar.procs.process import stop_process
 from exemplar.run.link import Link, NoAnswer, Refused, RunError, log
 
 CAN_IF_DEFAULT = "vcan0,vcan1,vcan2,vcan3,vcan4"
-PERIOD_S = 1e-3  # exemplar-fw's default --rate 1000: lockstep step k is at k ms of simulated time
-APPROACH_S = 1.0  # exemplar-fw's default --approach
+PERIOD_S = 1e-3  # exemplar-fw's default --rate-hz 1000: lockstep step k is at k ms of simulated time
+APPROACH_S = 1.0  # exemplar-fw's default --approach-s-s
 STATE_NAMES = {s.value: s.name for s in State}
 COMMANDS = {c.name.lower(): c.value for c in Cmd}
 
@@ -225,7 +225,7 @@ class CanLink(Link):
 
     def __init__(self, args, out, wall0=None):
         super().__init__(args, out, wall0)
-        self.start_timeout = args.timeout  # the answer to START comes by the firmware's pace (QEMU: slow)
+        self.start_timeout = args.timeout_s  # the answer to START comes by the firmware's pace (QEMU: slow)
         self.ifaces = os.environ.get("EXEMPLAR_CAN_IF", CAN_IF_DEFAULT).split(",")
         self.procs, self.logs, self.host = {}, [], None
         self.scratch = self.dump_f = None
@@ -266,25 +266,25 @@ class CanLink(Link):
         # Lockstep waits long for the other side (a stalled vCPU under TCG, a loaded host);
         # a step whose 17 FEEDBACK frames are split by a stall waits for the rest.
         fw_args = [str(BIN / "exemplar-fw"), "--transport", "can", "--can-if", can_if, "--lockstep",
-                   "--lockstep-timeout", str(args.lockstep_timeout), "--can-step-timeout", str(args.lockstep_timeout)]
+                   "--lockstep-timeout-s", str(args.lockstep_timeout_s), "--can-step-timeout-s", str(args.lockstep_timeout_s)]
         self.procs["exemplar-fw"] = (subprocess.Popen(fw_args, stdout=fw_log, stderr=subprocess.STDOUT), out / "fw.log")
-        self.host = host = CanHost(ifaces[0], float(args.timeout), self.procs)
+        self.host = host = CanHost(ifaces[0], float(args.timeout_s), self.procs)
         self.box_samples = host.box_samples
-        host.wait_status(lambda s: True, "the firmware's first FW_STATUS", timeout=args.timeout)
+        host.wait_status(lambda s: True, "the firmware's first FW_STATUS", timeout=args.timeout_s)
         self.mark("firmware_up")
         sim_log = open(out / "sim.log", "w")
         self.logs.append(sim_log)
-        ms = str(int(args.lockstep_timeout * 1000))
+        wait_s = str(args.lockstep_timeout_s)
         sim_args = [str(BIN / "exemplar-sim"), "--transport", "can", "--can-if", can_if, "--lockstep", "--brakes",
                     "--plan", str(first_posture), "--target", str(args.target), "--scene", str(args.scene),
                     "--lcm-url", "memq://", "--log-truth", str(truth_log),
-                    "--command-timeout-ms", ms, "--can-bus-grace-ms", ms]
+                    "--command-timeout-s", wait_s, "--can-bus-grace-s", wait_s]
         if args.scenario:
             sim_args += ["--scenario", str(args.scenario)]
         sim_args += list(getattr(args, "sim_arg", None) or ())
         self.procs["exemplar-sim"] = (subprocess.Popen(sim_args, stdout=sim_log, stderr=subprocess.STDOUT), out / "sim.log")
         host.wait_status(lambda s: s.cycles >= 1, "the first FEEDBACK set reaching the firmware",
-                         timeout=args.timeout * 3)
+                         timeout=args.timeout_s * 3)
         self.steps0 = (host.status.t_wall, host.status.cycles)
         self.mark("simulator_up")
 
@@ -333,7 +333,7 @@ class CanLink(Link):
 
     # -- commands and the plan ------------------------------------------------------
     def command(self, name, timeout=None, **gains):
-        return self.host.command(name, self.args.timeout if timeout is None else timeout, **gains)
+        return self.host.command(name, self.args.timeout_s if timeout is None else timeout, **gains)
 
     def upload(self, plan: bytes) -> dict:
         host = self.host

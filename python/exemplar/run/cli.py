@@ -20,26 +20,26 @@ from exemplar.paths import ROOT
 
 
 def parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="python -m exemplar.run", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m exemplar.run", allow_abbrev=False, description=__doc__.split("\n\n")[0])
     ap.add_argument("demo", help="demonstration JSON (docs/demonstration-format.md)")
     ap.add_argument("target", help="target object JSON")
     ap.add_argument("--scenario", help="simulator scenario JSON (sim/README.md)")
     ap.add_argument("--out", default=str(ROOT / "out" / "run"), help="output folder")
     ap.add_argument("--realtime", action="store_true", help="firmware on its 1 kHz timer, simulator in real time")
-    ap.add_argument("--settle", type=float, default=1.0, help="s to wait after the plan before judging (>= 1)")
-    ap.add_argument("--beta", type=float, default=0.5, help="the plan's quality parameter (force bound 1/beta)")
-    ap.add_argument("--timeout", type=float, default=30.0, help="s to wait for each part before giving up")
+    ap.add_argument("--settle-s", type=float, default=1.0, help="s to wait after the plan before judging (>= 1)")
+    ap.add_argument("--beta", type=float, default=0.5, help="the plan's quality parameter, dimensionless (force bound 1/beta)")
+    ap.add_argument("--timeout-s", type=float, default=30.0, help="s to wait for each part before giving up")
     ap.add_argument("--box-kp", type=float, default=-1.0, help="box servo kp override, N m/rad (< 0: the plan's)")
     ap.add_argument("--box-kd", type=float, default=-1.0, help="box servo kd override, N m s/rad (< 0: the plan's)")
-    ap.add_argument("--joint-gain-scale", type=float, default=-1.0, help="multiplies the plan's joint gains (< 0: 1)")
+    ap.add_argument("--joint-gain-scale", type=float, default=-1.0, help="multiplies the plan's joint gains, dimensionless (< 0: 1)")
     ap.add_argument("--scene", default=str(ROOT / "data" / "scene.json"), help="the scene the box is expected in")
     ap.add_argument("--no-perceive", dest="perceive", action="store_false",
                     help="plan for the box where the scene expects it, not where the vision node sees it")
-    ap.add_argument("--perceive-samples", type=int, default=20, help="box_state_t samples averaged (60 Hz)")
+    ap.add_argument("--perceive-samples", type=int, default=20, help="how many box_state_t samples are averaged, a count (they come at 60 Hz)")
     ap.add_argument("--transport", choices=("lcm", "can"), default="lcm",
                     help="the firmware's link to the drives, vision and host: LCM, or SocketCAN (vcan0..4; "
                          "run it inside tests/vcan/run.sh where the kernel has no CAN)")
-    ap.add_argument("--lockstep-timeout", type=float, default=2.0,
+    ap.add_argument("--lockstep-timeout-s", type=float, default=2.0,
                     help="s either side waits for the other in lockstep before stepping on its own (and faulting)")
     ap.add_argument("--no-plots", dest="plots", action="store_false",
                     help="no plots (the plan report's, planned vs measured, the filmstrip): for batches of trials")

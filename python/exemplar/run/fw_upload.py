@@ -277,9 +277,9 @@ class FirmwareProcess:
 def main(argv=None) -> int:
     import lcm
 
-    ap = argparse.ArgumentParser(prog="python -m exemplar.run.fw_upload", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m exemplar.run.fw_upload", allow_abbrev=False, description=__doc__.split("\n\n")[0])
     ap.add_argument("--url", default=None, help="LCM URL (default: LCM's)")
-    ap.add_argument("--timeout", type=float, default=2.0)
+    ap.add_argument("--timeout-s", type=float, default=2.0, help="s to wait for each answer")
     sub = ap.add_subparsers(dest="cmd", required=True)
     up = sub.add_parser("upload", help="upload a plan table (resumes an interrupted upload of the same plan)")
     up.add_argument("plan")
@@ -293,19 +293,19 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     link = FirmwareLink(lcm.LCM(a.url) if a.url else lcm.LCM())
     try:
-        link.wait_alive(a.timeout)
+        link.wait_alive(a.timeout_s)
         if a.cmd == "upload":
             with open(a.plan, "rb") as f:
                 ack = link.upload(f.read())
             print(f"uploaded {a.plan}: complete ({ack.next_offset} bytes, resumed from {link.resumed_from})")
             if a.load:
-                print(describe(link.command("load", timeout=a.timeout)))
+                print(describe(link.command("load", timeout=a.timeout_s)))
         elif a.cmd == "status":
             print(describe(link.status))
         elif a.cmd == "gains":
-            print(describe(link.command("set_gains", a.box_kp, a.box_kd, a.joint_scale, timeout=a.timeout)))
+            print(describe(link.command("set_gains", a.box_kp, a.box_kd, a.joint_scale, timeout=a.timeout_s)))
         else:
-            print(describe(link.command(a.cmd, timeout=a.timeout)))
+            print(describe(link.command(a.cmd, timeout=a.timeout_s)))
     except (FirmwareTimeout, CommandRefused, PlanRefused) as e:
         print(f"fw_upload: {e}", file=sys.stderr)
         return 1

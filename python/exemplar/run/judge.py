@@ -90,7 +90,7 @@ def judge(args, out: pathlib.Path, summary, plan, duration, truth_msgs, statuses
         try:
             # the frames from just before START to 1 s after the plan, like the paper's Fig 10
             subprocess.run([sys.executable, "-m", "exemplar.plots.filmstrip", str(out / "run.lcm"), str(out / "filmstrip.png"),
-                            "--start", f"{t_start - 0.2:.3f}", "--end", f"{t_start + duration + 1.0:.3f}"], timeout=120)
+                            "--start-s", f"{t_start - 0.2:.3f}", "--end-s", f"{t_start + duration + 1.0:.3f}"], timeout=120)
         except (subprocess.TimeoutExpired, FileNotFoundError):
             pass
 

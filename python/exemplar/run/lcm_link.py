@@ -44,7 +44,7 @@ class LcmLink(Link):
         # Lockstep waits long for the other side: a 100 ms stall of a process on
         # this shared machine made the simulator go limp mid-tumble in a trial.
         fw_args = ["--transport", "lcm", "--lcm-url", LCM_URL, "--quiet"] + \
-            ([] if args.realtime else ["--lockstep", "--lockstep-timeout", str(args.lockstep_timeout)])
+            ([] if args.realtime else ["--lockstep", "--lockstep-timeout-s", str(args.lockstep_timeout_s)])
         self.fw = FirmwareProcess(BIN / "exemplar-fw", fw_args + list(args.fw_arg or ()), ns=ns, log_dir=out)
         lc = ns.lcm()
         with ns.entered():
@@ -56,7 +56,7 @@ class LcmLink(Link):
         sim_args = [str(BIN / "exemplar-sim"), "--lcm-url", LCM_URL, "--plan", str(first_posture),
                     "--target", str(args.target), "--brakes"] + \
             (["--fifo"] if args.realtime else
-             ["--lockstep", "--command-timeout-ms", str(int(args.lockstep_timeout * 1000))])
+             ["--lockstep", "--command-timeout-s", str(args.lockstep_timeout_s)])
         if args.scenario:
             sim_args += ["--scenario", str(args.scenario)]
         sim_args += list(args.sim_arg or ())
@@ -93,10 +93,10 @@ class LcmLink(Link):
         self.fw_link.pump(seconds)
 
     def wait(self, pred, what, timeout=None):
-        return self.fw_link.wait(pred, self.args.timeout if timeout is None else timeout, what)
+        return self.fw_link.wait(pred, self.args.timeout_s if timeout is None else timeout, what)
 
     def wait_status(self, pred, what, timeout=None):
-        return self.fw_link.wait_status(pred, self.args.timeout if timeout is None else timeout, what)
+        return self.fw_link.wait_status(pred, self.args.timeout_s if timeout is None else timeout, what)
 
     # -- commands and the plan ------------------------------------------------------
     def command(self, name, timeout=None, **gains):

@@ -71,7 +71,7 @@ def run(args, link: Link, planner=PLANNER, judge=judging.judge) -> int:
         link.start(first_posture)
         if args.perceive:
             link.wait(lambda: len(link.box_samples) >= args.perceive_samples,
-                      f"{args.perceive_samples} {link.box_wait_what}", timeout=args.timeout)
+                      f"{args.perceive_samples} {link.box_wait_what}", timeout=args.timeout_s)
             link.mark("box_seen")
             offsets = write_measured_scene(args.scene, link.box_samples, out / "scene-measured.json")
             log(f"box seen{link.box_seen_where} {offsets['along'] * 100:+.1f} cm along, "
@@ -83,28 +83,28 @@ def run(args, link: Link, planner=PLANNER, judge=judging.judge) -> int:
         log(f"uploading the plan ({len(plan_bytes)} bytes) over {link.name}")
         link.upload(plan_bytes)
         link.mark("uploaded")
-        link.command("load", timeout=args.timeout)
+        link.command("load", timeout=args.timeout_s)
         if args.box_kp >= 0 or args.box_kd >= 0 or args.joint_gain_scale >= 0:
-            link.command("set_gains", timeout=args.timeout, box_kp=args.box_kp, box_kd=args.box_kd,
+            link.command("set_gains", timeout=args.timeout_s, box_kp=args.box_kp, box_kd=args.box_kd,
                          joint_gain_scale=args.joint_gain_scale)
             log(f"gains: box kp {args.box_kp}, kd {args.box_kd}, joint gain scale {args.joint_gain_scale} (< 0: the plan's)")
-        armed = link.command("arm", timeout=args.timeout)
+        armed = link.command("arm", timeout=args.timeout_s)
         log("armed: approaching the plan's first posture")
         link.mark("armed")
         link.wait_approach(armed)
-        start_when_approached(link, args.timeout)
+        start_when_approached(link, args.timeout_s)
         log(f"running the {duration:.2f} s plan")
         link.mark("started")
         t_start_status = link.status.utime
         link.wait_status(lambda s: s.state in (State.DONE, State.FAULT), "the firmware reaching DONE (or FAULT)",
-                         timeout=args.timeout + duration * 20)
+                         timeout=args.timeout_s + duration * 20)
         if link.status.state == State.FAULT:
             log(f"firmware FAULT: bits 0x{link.status.fault_bits:x}{link.fault_detail(link.status)}")
         link.mark("done")
         # Let the box settle: watch simulated time through the status utime.
         t_done = link.status.utime
-        link.wait_status(lambda s: s.utime - t_done >= (args.settle + 0.2) * 1e6,
-                         f"{args.settle + 0.2} s of simulated time after the plan ended", timeout=args.timeout + 60)
+        link.wait_status(lambda s: s.utime - t_done >= (args.settle_s + 0.2) * 1e6,
+                         f"{args.settle_s + 0.2} s of simulated time after the plan ended", timeout=args.timeout_s + 60)
         final_state = STATE_NAMES.get(link.status.state, "?")
         link.mark("settled")
     finally:

@@ -71,15 +71,15 @@ def run_trial(demo, target, scen_path: pathlib.Path, out: pathlib.Path, timeout:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m exemplar.run.trials", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m exemplar.run.trials", allow_abbrev=False, description=__doc__.split("\n\n")[0])
     ap.add_argument("demo")
     ap.add_argument("target")
     ap.add_argument("--family", required=True, choices=FAMILIES)
-    ap.add_argument("--trials", type=int, default=10)
+    ap.add_argument("--trials", type=int, default=10, help="how many trials, a count")
     ap.add_argument("--need", type=int, default=9, help="successes required for exit status 0")
-    ap.add_argument("--seed0", type=int, default=100)
+    ap.add_argument("--seed0", type=int, default=100, help="the first trial's scenario seed (then seed0 + 1, ...)")
     ap.add_argument("--jobs", type=int, default=2, help="trials run at once (each in its own network namespace)")
-    ap.add_argument("--timeout", type=float, default=300.0, help="s per trial")
+    ap.add_argument("--timeout-s", type=float, default=300.0, help="s per trial")
     ap.add_argument("--out", default=str(ROOT / "out" / "trials"))
     args = ap.parse_args(argv)
     if args.trials < 1 or not 0 <= args.need <= args.trials:
@@ -100,14 +100,14 @@ def main(argv=None) -> int:
             d.mkdir(exist_ok=True)
             sc = scenario(args.family, seed, mu_hand)
             (d / "scenario.json").write_text(json.dumps(sc, indent=1) + "\n")
-            jobs[pool.submit(run_trial, args.demo, args.target, d / "scenario.json", d, args.timeout)] = (i, seed, sc)
+            jobs[pool.submit(run_trial, args.demo, args.target, d / "scenario.json", d, args.timeout_s)] = (i, seed, sc)
         results = []
         for f in cf.as_completed(jobs):
             i, seed, sc = jobs[f]
             try:
                 r = f.result()
             except subprocess.TimeoutExpired:
-                r = {"exit": 3, "success": False, "failed": [f"timed out after {args.timeout} s"]}
+                r = {"exit": 3, "success": False, "failed": [f"timed out after {args.timeout_s} s"]}
             r.update(trial=i, seed=seed, scenario=sc.get("description", ""))
             results.append(r)
             mark = "ok  " if r["success"] else "FAIL"
