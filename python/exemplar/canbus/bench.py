@@ -30,7 +30,7 @@ def round_trip(count):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--count", type=int, default=2000)
+    ap.add_argument("--count", type=int, default=2000, help="round trips per measurement, a count")
     ap.add_argument("--no-vcan", action="store_true", help="only the load table")
     a = ap.parse_args(argv)
     status = bus_load.main([])

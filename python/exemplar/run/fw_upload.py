@@ -287,9 +287,9 @@ def main(argv=None) -> int:
     for name in ("load", "arm", "start", "abort", "reset", "status"):
         sub.add_parser(name)
     g = sub.add_parser("gains", help="CMD_SET_GAINS (negative: keep the plan's)")
-    g.add_argument("--box-kp", type=float, default=-1.0)
-    g.add_argument("--box-kd", type=float, default=-1.0)
-    g.add_argument("--joint-scale", type=float, default=-1.0)
+    g.add_argument("--box-kp", type=float, default=-1.0, help="box servo kp, N m/rad")
+    g.add_argument("--box-kd", type=float, default=-1.0, help="box servo kd, N m s/rad")
+    g.add_argument("--joint-scale", type=float, default=-1.0, help="multiplies the plan's joint gains, dimensionless")
     a = ap.parse_args(argv)
     link = FirmwareLink(lcm.LCM(a.url) if a.url else lcm.LCM())
     try:
