@@ -247,7 +247,7 @@ options:
     (OLD_PLAN, {"--rate", "--preload"}, {"--carry-weight"}),
     (OLD_PY, {"--settle", "--lockstep-timeout", "--every", "--end", "--azimuth", "--seconds", "--duration"},
      {"--box-kp", "--box-kd"}),
-])
+], ids=["exemplar-fw", "exemplar-sim", "exemplar-plan", "argparse"])
 def test_the_check_fails_on_the_old_flags(text, bad, good):
     flags = {f["name"]: f for f in parse_help(text)}
     assert bad | good <= set(flags), sorted(flags)
