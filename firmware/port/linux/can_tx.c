@@ -15,7 +15,7 @@
 /* FW_HEARTBEAT once every this many cycles: the DBC's FW_HEARTBEAT cycle time in
  * SERVO cycles (both GenMsgCycleTime; every SERVO_<bus> has the same one). Counted
  * in cycles, as the core steps, so the heartbeat keeps its place among the cycles
- * at any --rate (at the DBC's 1 kHz: every 10 ms). */
+ * at any --rate-hz (at the DBC's 1 kHz: every 10 ms). */
 #define FW_HEARTBEAT_EVERY_CYCLES \
     ((int64_t)(EXEMPLAR_CAN_FW_HEARTBEAT_CYCLE_TIME_MS / EXEMPLAR_CAN_SERVO_TORSO_CYCLE_TIME_MS))
 
