@@ -67,7 +67,9 @@ std::string with_replaced(const std::string& from, const std::string& to) {
   const size_t at = xml.find(from);
   EXPECT_NE(at, std::string::npos) << from;
   xml.replace(at, from.size(), to);
-  const std::string path = testing::TempDir() + "/exemplar_robot_description.urdf";
+  // One file per test: ctest runs each test in its own process, in parallel.
+  const std::string path = testing::TempDir() + "/exemplar_robot_description_" +
+                           testing::UnitTest::GetInstance()->current_test_info()->name() + ".urdf";
   std::ofstream(path, std::ios::binary) << xml;
   return path;
 }

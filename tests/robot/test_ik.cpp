@@ -118,7 +118,8 @@ TEST(Scene, LoadsTheTaskFrame) {
 }
 
 TEST(Scene, LoadErrorsNameTheScene) {
-  const std::string path = testing::TempDir() + "/exemplar_bad_scene.json";
+  const std::string path = testing::TempDir() + "/exemplar_bad_scene_" +
+                           testing::UnitTest::GetInstance()->current_test_info()->name() + ".json";  // per test: ctest runs them in parallel
   auto error = [&](const std::string& text) -> std::string {
     std::ofstream(path) << text;
     try {

@@ -70,7 +70,8 @@ std::string load_error(const std::string& from, const std::string& to, bool all 
   EXPECT_NE(at, std::string::npos) << from;
   for (; at != std::string::npos; at = all ? xml.find(from, at + to.size()) : std::string::npos)
     xml.replace(at, from.size(), to);
-  const std::string path = testing::TempDir() + "/exemplar_bad_robot.urdf";
+  const std::string path = testing::TempDir() + "/exemplar_bad_robot_" +
+                           testing::UnitTest::GetInstance()->current_test_info()->name() + ".urdf";  // per test: ctest runs them in parallel
   std::ofstream(path, std::ios::binary) << xml;
   try {
     RobotModel::load(path);

@@ -139,7 +139,8 @@ TEST(Kinematics, RobotsTheSimulatorCannotBuildAreRefused) {
     <parent link="torso"/><child link="camera"/><origin xyz="0 0 0.3" rpy="0 0 0"/>
   </joint>
 </robot>)");
-  const std::string path = testing::TempDir() + "/exemplar_sim_fixed_camera.urdf";
+  const std::string path = testing::TempDir() + "/exemplar_sim_fixed_camera_" +
+                           testing::UnitTest::GetInstance()->current_test_info()->name() + ".urdf";  // per test: ctest runs them in parallel
   std::ofstream(path, std::ios::binary) << xml;
   const RobotDescription d = RobotDescription::load(path);  // the planner's rules allow a fixed joint
   try {
