@@ -45,7 +45,7 @@ from exemplar.run.link import Link, NoAnswer, Refused, RunError, log
 
 CAN_IF_DEFAULT = "vcan0,vcan1,vcan2,vcan3,vcan4"
 PERIOD_S = 1e-3  # exemplar-fw's default --rate-hz 1000: lockstep step k is at k ms of simulated time
-APPROACH_S = 1.0  # exemplar-fw's default --approach-s-s
+APPROACH_S = 1.0  # exemplar-fw's default --approach-s
 STATE_NAMES = {s.value: s.name for s in State}
 COMMANDS = {c.name.lower(): c.value for c in Cmd}
 
