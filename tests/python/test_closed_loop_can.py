@@ -67,8 +67,10 @@ def out(tmp_path_factory):
     d = tmp_path_factory.mktemp("closed-loop-can")
     (d / "guest.sh").write_text(guest_script(d))
     t0 = time.monotonic()
-    r = subprocess.run([str(RUN), "--buses", "10", "--rw", str(d), "--timeout-s", "600", "--", "bash", str(d / "guest.sh")],
-                       capture_output=True, text=True, timeout=660,
+    # Quiet 2-core host: ~8 min for both runs under TCG. With a second closed loop
+    # beside it, it ran past 10 min; 20 min holds that load with room.
+    r = subprocess.run([str(RUN), "--buses", "10", "--rw", str(d), "--timeout-s", "1200", "--", "bash", str(d / "guest.sh")],
+                       capture_output=True, text=True, timeout=1260,
                        env={**os.environ, "EXEMPLAR_VCAN_CPU": os.environ.get("EXEMPLAR_VCAN_CPU", "Nehalem"),
                             "EXEMPLAR_VCAN_TIMES": "1"})
     wall = time.monotonic() - t0

@@ -6,7 +6,8 @@ may say what it should end with: `# exit 1` (the default is 0). Usage
 synopses with placeholders belong in ```text blocks, which are not run.
 `make demo` runs into the scratch folder; `make test`, `test-all` and `bench`
 are left out (the tiers are what runs this file; bench has `make bench`);
-commands that need CAN interfaces run in the vm tier.
+a closed loop over CAN is shown in a ```text block, naming the vm-tier test
+that runs it.
 
 A README's commands run in the order shown, in one scratch folder that links
 the repository's folders (data, build, .venv, sim, tests, ...), so what they
@@ -61,18 +62,19 @@ def test_readmes_show_commands():
     assert len(COMMANDS) >= 10, COMMANDS  # the top-level README alone shows more
 
 
-def needs_can(cmd: str) -> bool:
-    return "--transport can" in cmd
+def test_can_commands_are_left_to_the_vm_tier():
+    """A closed loop over CAN boots a VM for minutes: a README shows it in a ```text block and
+    says which vm-tier test runs it (test_closed_loop_can.py), rather than in a ```sh block."""
+    assert not [c for c in COMMANDS if "--transport can" in c[2]]
 
 
-def run_in_order(tmp_path, readme, want_can):
+def run_in_order(tmp_path, readme):
     """A README's commands in the order it shows them, in one scratch folder (a later
     command may read what an earlier one wrote, as a reader following along would)."""
-    cmds = [c for c in COMMANDS if c[0] == readme and needs_can(c[2]) == want_can]
+    cmds = [c for c in COMMANDS if c[0] == readme]
     for name in LINKED:
         if (ROOT / name).exists() and not (tmp_path / name).exists():
             (tmp_path / name).symlink_to(ROOT / name)
-    ran = 0
     for _, line, cmd, want in cmds:
         if cmd.startswith("make ") and not cmd.startswith("make demo"):
             continue  # the tiers are what runs this test; bench is `make bench`
@@ -81,16 +83,8 @@ def run_in_order(tmp_path, readme, want_can):
         r = subprocess.run(["bash", "-c", cmd], cwd=tmp_path, capture_output=True, text=True, timeout=900)
         assert r.returncode == want, (f"{readme}:{line}: `{cmd}` exited {r.returncode}, the README says {want}\n"
                                       f"stdout:\n{r.stdout[-3000:]}\nstderr:\n{r.stderr[-3000:]}")
-        ran += 1
-    return ran
 
 
 @pytest.mark.parametrize("readme", READMES)
 def test_readme_commands_run(tmp_path, readme):
-    run_in_order(tmp_path, readme, want_can=False)
-
-
-@pytest.mark.vm
-@pytest.mark.parametrize("readme", [r for r in READMES if any(c[0] == r and needs_can(c[2]) for c in COMMANDS)])
-def test_readme_can_commands_run(tmp_path, readme):
-    assert run_in_order(tmp_path, readme, want_can=True) > 0
+    run_in_order(tmp_path, readme)
