@@ -1,9 +1,11 @@
 """Stopping a child process, written once: every part of the host runtime (the
 closed-loop links, the network namespace, the firmware client, the vcan
-scenarios) stops its processes through stop_process."""
+scenarios) stops its processes through stop_process, and waits for a logger to drain with wait_quiet."""
 from __future__ import annotations
 
+import pathlib
 import subprocess
+import time
 
 
 def stop_process(p: subprocess.Popen, timeout: float = 5.0) -> int:
@@ -24,3 +26,17 @@ def stop_processes(procs, timeout: float = 5.0) -> list[int]:
         if p.poll() is None:
             p.terminate()
     return [stop_process(p, timeout) for p in procs]
+
+
+def wait_quiet(path, quiet_s: float = 1.0, cap_s: float = 120.0) -> None:
+    """Until the file at `path` stops growing for quiet_s (at most cap_s): a logger (candump,
+    lcm-logger) still writes what is queued in its socket after the sender has stopped."""
+    path = pathlib.Path(path)
+    end, size, t_size = time.monotonic() + cap_s, -1, time.monotonic()
+    while time.monotonic() < end:
+        n = path.stat().st_size if path.exists() else 0
+        if n != size:
+            size, t_size = n, time.monotonic()
+        elif time.monotonic() - t_size >= quiet_s:
+            return
+        time.sleep(0.1)

@@ -40,7 +40,7 @@ import types
 
 from exemplar.formats.fw_codes import Cmd, State
 from exemplar.paths import BIN
-from exemplar.procs.process import stop_process
+from exemplar.procs.process import stop_process, wait_quiet
 from exemplar.run.link import Link, NoAnswer, Refused, RunError, log
 
 CAN_IF_DEFAULT = "vcan0,vcan1,vcan2,vcan3,vcan4"
@@ -195,18 +195,6 @@ def cpu_seconds(p) -> float | None:
         return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
     except (OSError, IndexError, ValueError):
         return None
-
-
-def wait_quiet(path: pathlib.Path, quiet_s=1.0, cap_s=120.0):
-    """Until the file stops growing for quiet_s (candump under TCG lags the buses by seconds)."""
-    end, size, t_size = time.monotonic() + cap_s, -1, time.monotonic()
-    while time.monotonic() < end:
-        n = path.stat().st_size if path.exists() else 0
-        if n != size:
-            size, t_size = n, time.monotonic()
-        elif time.monotonic() - t_size >= quiet_s:
-            return
-        time.sleep(0.2)
 
 
 def decode_candump(out: pathlib.Path) -> dict:

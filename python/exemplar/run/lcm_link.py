@@ -13,7 +13,7 @@ from __future__ import annotations
 import subprocess
 
 from exemplar.paths import BIN
-from exemplar.procs.process import stop_processes
+from exemplar.procs.process import stop_processes, wait_quiet
 from exemplar.run.link import Link, Refused, RunError
 
 CH_SIM_TIMING = "EXEMPLAR_SIM_TIMING"
@@ -39,7 +39,8 @@ class LcmLink(Link):
 
         args, out = self.args, self.out
         self.ns = ns = NetNamespace()
-        self.logger = ns.popen([lcm_tool("lcm-logger"), "--lcm-url", LCM_URL, "-f", str(out / "run.lcm")],
+        self.log_path = out / "run.lcm"
+        self.logger = ns.popen([lcm_tool("lcm-logger"), "--lcm-url", LCM_URL, "-f", str(self.log_path)],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         # Lockstep waits long for the other side: a 100 ms stall of a process on
         # this shared machine made the simulator go limp mid-tumble in a trial.
@@ -71,16 +72,23 @@ class LcmLink(Link):
         self.sim_timing = sim_timing_t.decode(data)
 
     def stop(self) -> None:
-        # The simulator and the logger together (the log ends where the run did), then the
-        # simulator's sim_timing_t, published as it exits, on this process's own subscription.
-        stop_processes([p for p in (self.sim, self.logger) if p is not None])
+        # The simulator, then the firmware (before its lockstep timeout lets it step on its
+        # own and fault on stale joint states), then the logger once its file stops growing:
+        # with two runs on two cores lcm-logger lagged the simulator by seconds, and stopping
+        # both together cut a run's truth log at 3.96 of its 6.47 simulated s (a trial judged
+        # "log ends early"). The simulator's sim_timing_t, published as it exits, arrives on
+        # this process's own subscription.
+        stop_processes([p for p in (self.sim,) if p is not None])
+        if self.fw is not None:
+            self.fw.stop()
+        if self.logger is not None:
+            wait_quiet(self.log_path, quiet_s=0.3, cap_s=30.0)
+            stop_processes([self.logger])
         if self.sim is not None and self.fw_link is not None:
             try:
                 self.fw_link.wait(lambda: self.sim_timing, 1.0, "the simulator's sim_timing_t")
             except TimeoutError:
                 pass  # killed, or too old to publish it: the result has no timing["sim"]
-        if self.fw is not None:
-            self.fw.stop()
         if self.ns is not None:
             self.ns.close()
 
