@@ -34,8 +34,10 @@ The output is deterministic: same arguments, same bytes.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
+import os
 import pathlib
 import sys
 
@@ -109,9 +111,67 @@ def r(x: float, digits: int = DIGITS) -> float:
     return 0.0 if v == 0.0 else v
 
 
-def demonstration(duration: float, rate: float, critical_fraction: float) -> dict:
+@dataclasses.dataclass(frozen=True)
+class Contact:
+    """One demonstrated hand contact: `u` along edge `edge`, active from start to end (fractions of T)."""
+    name: str
+    hand: str
+    edge: int
+    u: float
+    lateral: float
+    start: float
+    end: float
+
+
+@dataclasses.dataclass(frozen=True)
+class Strategy:
+    """One demonstration: the object it was performed on, its timing and its hand contacts.
+
+    `header` and `contacts_text` are the description's own sentences (format fields: {T}, and
+    {start_<name>} / {end_<name>} in s); the profile and capture sentences are shared."""
+    name: str
+    header: str
+    contacts_text: str
+    width: float
+    height: float
+    mass: float
+    depth: float
+    mu_hand: float
+    contacts: tuple
+    duration: float = 3.0
+    critical_fraction: float = 0.5
+
+
+CAPTURE_TEXT = (
+    "A real capture is processed into the same "
+    "fields: the box markers give the box pose per frame (rigid fit to the markers' rest "
+    "layout), theta is its rotation about the pivot edge projected on the tumble plane, "
+    "zero-phase low-pass filtered and trimmed to the motion; each hand's markers, expressed in "
+    "the box frame, give a contact while they stay within a few millimetres of a face, its "
+    "point (median over the contact, projected on the face) as edge/u and lateral offset, and "
+    "its active interval."
+)
+
+# The paper's example (Fig 3 top): the canonical demonstration, data/demonstration.json.
+CANONICAL = Strategy(
+    name="push-press",
+    header=("Canonical tumbling demonstration for Exemplar, after Pollard & Hodgins, 'Generalizing "
+            "Demonstrated Manipulation Tasks' (Fig 3 top): a 0.32 m wide x 0.44 m high, 4.5 kg box, "
+            "0.30 m deep, tumbled 90 deg counter-clockwise (to the left) about the left end of its "
+            "bottom face. "),
+    contacts_text=("Contacts: the right hand pushes on the right "
+                   "face at 0.8 of its height from 0 to {end_push:g} s, the left hand presses on the top at "
+                   "x = 0.24 m from {start_press:g} s to the end. "),
+    width=BOX_W, height=BOX_H, mass=MASS, depth=DEPTH, mu_hand=MU_HAND,
+    contacts=(Contact("push", "right", 1, 0.8, -0.06, 0.0, 0.7),
+              Contact("press", "left", 2, 0.25, 0.06, 0.15, 1.0)),
+)
+
+
+def demonstration(duration: float, rate: float, critical_fraction: float, spec: Strategy = CANONICAL) -> dict:
+    """The demonstration file of `spec`, performed in `duration` s, sampled at `rate` Hz."""
     tumble = math.pi / 2.0
-    critical = math.pi / 2.0 - math.atan2(BOX_H, BOX_W)
+    critical = math.pi / 2.0 - math.atan2(spec.height, spec.width)
     a = warp_parameter(critical_fraction, critical, tumble)
     if not abs(a) < 1.0:
         raise ValueError(f"--critical-fraction {critical_fraction}: needs a time warp a = {a:.3f}, "
@@ -122,36 +182,30 @@ def demonstration(duration: float, rate: float, critical_fraction: float) -> dic
     t = [k / rate for k in range(n + 1)]
     theta = [theta_profile(tk, duration, tumble, a) for tk in t]
     theta[-1] = tumble  # exact end value
-    com = centroid(box(BOX_W, BOX_H))
-    push_end = 0.7 * duration
-    press_start = 0.15 * duration
+    com = centroid(box(spec.width, spec.height))
+    times = {}
+    for c in spec.contacts:
+        times[f"start_{c.name}"] = r(c.start * duration)
+        times[f"end_{c.name}"] = r(c.end * duration)
     description = (
-        "Canonical tumbling demonstration for Exemplar, after Pollard & Hodgins, 'Generalizing "
-        "Demonstrated Manipulation Tasks' (Fig 3 top): a 0.32 m wide x 0.44 m high, 4.5 kg box, "
-        "0.30 m deep, tumbled 90 deg counter-clockwise (to the left) about the left end of its "
-        "bottom face. SYNTHESISED, noise-free, by tools/make_demonstration.py: "
+        spec.header
+        + "SYNTHESISED, noise-free, by tools/make_demonstration.py: "
         f"theta(t) = (pi/2) s(w(t/T)), s(x) = 10x^3 - 15x^4 + 6x^5, w(x) = (1-a)x + a x^2, "
         f"T = {duration:g} s, a = {a:.6f}, so the centre of mass passes over the pivot "
         f"(theta = {math.degrees(critical):.2f} deg) at t = {critical_fraction * duration:g} s; "
-        "zero velocity and acceleration at both ends. Contacts: the right hand pushes on the right "
-        f"face at 0.8 of its height from 0 to {push_end:g} s, the left hand presses on the top at "
-        f"x = 0.24 m from {press_start:g} s to the end. A real capture is processed into the same "
-        "fields: the box markers give the box pose per frame (rigid fit to the markers' rest "
-        "layout), theta is its rotation about the pivot edge projected on the tumble plane, "
-        "zero-phase low-pass filtered and trimmed to the motion; each hand's markers, expressed in "
-        "the box frame, give a contact while they stay within a few millimetres of a face, its "
-        "point (median over the contact, projected on the face) as edge/u and lateral offset, and "
-        "its active interval."
+        "zero velocity and acceleration at both ends. "
+        + spec.contacts_text.format(T=duration, **times)
+        + CAPTURE_TEXT
     )
     return {
         "format": FORMAT,
         "version": VERSION,
         "description": description,
         "object": {
-            "vertices": box(BOX_W, BOX_H),
+            "vertices": box(spec.width, spec.height),
             "com": [r(com[0]), r(com[1])],
-            "mass": MASS,
-            "depth": DEPTH,
+            "mass": spec.mass,
+            "depth": spec.depth,
         },
         "capture_rate": float(rate),
         "trajectory": {
@@ -159,14 +213,75 @@ def demonstration(duration: float, rate: float, critical_fraction: float) -> dic
             "theta": [r(x) for x in theta],
         },
         "contacts": [
-            {"name": "push", "hand": "right", "edge": 1, "u": 0.8, "lateral": -0.06,
-             "active": [0.0, r(push_end)]},
-            {"name": "press", "hand": "left", "edge": 2, "u": 0.25, "lateral": 0.06,
-             "active": [r(press_start), r(duration)]},
+            {"name": c.name, "hand": c.hand, "edge": c.edge, "u": c.u, "lateral": c.lateral,
+             "active": [times[f"start_{c.name}"], times[f"end_{c.name}"]]}
+            for c in spec.contacts
         ],
-        "mu_hand": MU_HAND,
+        "mu_hand": spec.mu_hand,
         "mu_ground": MU_GROUND,
     }
+
+
+# The strategy library (data/strategies/, docs/strategy-library.md): demonstrations that differ the
+# way the subjects of the paper's Fig 2 do, each performed on its own object, so that together they
+# cover the objects the robot can tumble. The canonical one is the first; the others are written into
+# the library folder beside library.json. Bands below: the pivot-to-COM angles whose region stage is
+# feasible at beta 0.5 (exemplar-plan sweep --vary aspect, mu_hand 0.3 .. 0.9).
+LIBRARY = (
+    CANONICAL,  # far face high + top: 43-59 deg at mu 0.3, 40-61 deg at mu 0.9
+    Strategy(
+        name="flat-push-press",
+        header=("Strategy 'flat-push-press' of Exemplar's library: a flat 0.46 m wide x 0.30 m high, 5 kg box, "
+                "0.30 m deep, tumbled 90 deg counter-clockwise (to the left) about the left end of its bottom "
+                "face. The centre of mass passes over the pivot late (57 deg), so the push lasts longer and the "
+                "press starts later than in the canonical demonstration. "),
+        contacts_text=("Contacts: the right hand pushes on the right face at 0.7 of its height from 0 to "
+                       "{end_push:g} s, the left hand presses on the top at x = 0.276 m from {start_press:g} s "
+                       "to the end. "),
+        width=0.46, height=0.30, mass=5.0, depth=0.30, mu_hand=0.5,
+        contacts=(Contact("push", "right", 1, 0.7, -0.06, 0.0, 0.8),
+                  Contact("press", "left", 2, 0.4, 0.06, 0.35, 1.0)),
+        duration=3.5, critical_fraction=0.6),
+    Strategy(
+        name="tall-push-press",
+        header=("Strategy 'tall-push-press' of Exemplar's library: a tall 0.24 m wide x 0.50 m high, 4 kg box, "
+                "0.30 m deep, tumbled 90 deg counter-clockwise (to the left) about the left end of its bottom "
+                "face. The centre of mass passes over the pivot early (25.6 deg), so the push is short and the "
+                "press on the top starts almost at once and carries most of the motion. "),
+        contacts_text=("Contacts: the right hand pushes on the right face at 0.7 of its height from 0 to "
+                       "{end_push:g} s, the left hand presses on the top at x = 0.18 m from {start_press:g} s "
+                       "to the end. "),
+        width=0.24, height=0.50, mass=4.0, depth=0.30, mu_hand=0.5,
+        contacts=(Contact("push", "right", 1, 0.7, -0.06, 0.0, 0.55),
+                  Contact("press", "left", 2, 0.25, 0.06, 0.1, 1.0)),
+        duration=3.0, critical_fraction=0.4),
+    Strategy(
+        name="one-hand-top",
+        header=("Strategy 'one-hand-top' of Exemplar's library: a 0.28 m wide x 0.50 m high, 3 kg box, 0.30 m "
+                "deep, with a grippy surface (mu_hand 0.9), tumbled 90 deg counter-clockwise (to the left) about "
+                "the left end of its bottom face with ONE hand on its top face: friction drags it over, and the "
+                "same contact holds it back once the centre of mass has passed the pivot. "),
+        contacts_text="Contacts: the left hand presses on the top at x = 0.196 m from 0 to the end. ",
+        width=0.28, height=0.50, mass=3.0, depth=0.30, mu_hand=0.9,
+        contacts=(Contact("press", "left", 2, 0.3, 0.06, 0.0, 1.0),),
+        duration=3.0, critical_fraction=0.5),
+)
+LIBRARY_FORMAT = "exemplar-library"
+
+
+def library(demo_path: pathlib.Path, folder: pathlib.Path, rate: float) -> dict:
+    """library.json for `folder`; the canonical strategy points at `demo_path`, the others are files in `folder`."""
+    entries = []
+    for spec in LIBRARY:
+        path = demo_path if spec is CANONICAL else folder / f"{spec.name}.json"
+        entries.append({"name": spec.name,
+                        "demonstration": os.path.relpath(path, folder),
+                        "description": spec.header.strip()})
+    return {"format": LIBRARY_FORMAT, "version": VERSION,
+            "description": ("Exemplar's strategy library (docs/strategy-library.md): demonstrations that place the "
+                            "hands differently, each on its own object; the planner plans with each and uses the "
+                            "best. Written by tools/make_demonstration.py."),
+            "strategies": entries}
 
 
 def pentagon() -> list:
@@ -259,6 +374,9 @@ def main(argv=None) -> int:
     ap.add_argument("--targets-dir", type=pathlib.Path, default=None,
                     help="folder for the target files (default: targets/ beside --out)")
     ap.add_argument("--no-targets", action="store_true", help="write the demonstration only")
+    ap.add_argument("--library-dir", type=pathlib.Path, default=None,
+                    help="folder for the strategy library (default: strategies/ beside --out)")
+    ap.add_argument("--no-library", action="store_true", help="do not write the strategy library")
     ap.add_argument("--duration-s", type=float, default=3.0, help="motion time T in s (default 3)")
     ap.add_argument("--rate-hz", type=float, default=120.0, help="capture rate in Hz (default 120)")
     ap.add_argument("--critical-fraction", type=float, default=0.5,
@@ -271,6 +389,14 @@ def main(argv=None) -> int:
             raise ValueError("--critical-fraction must be inside (0, 1)")
         write(args.out, demonstration(args.duration_s, args.rate_hz, args.critical_fraction))
         written = [args.out]
+        if not args.no_library:
+            folder = args.library_dir if args.library_dir is not None else args.out.parent / "strategies"
+            for spec in LIBRARY[1:]:
+                write(folder / f"{spec.name}.json",
+                      demonstration(spec.duration, args.rate_hz, spec.critical_fraction, spec))
+                written.append(folder / f"{spec.name}.json")
+            write(folder / "library.json", library(args.out, folder, args.rate_hz))
+            written.append(folder / "library.json")
         if not args.no_targets:
             folder = args.targets_dir if args.targets_dir is not None else args.out.parent / "targets"
             for name in TARGETS:

@@ -133,12 +133,18 @@ def test_committed_files_are_what_the_script_writes(script, repo_root, tmp_path)
             f"data/targets/{name}.json is stale: rerun tools/make_demonstration.py"
     shipped = sorted(p.stem for p in (repo_root / "data" / "targets").glob("*.json"))
     assert shipped == sorted(EXPECTED_TARGETS)
+    lib = repo_root / "data" / "strategies"
+    for name in sorted(p.name for p in lib.glob("*.json")):
+        assert (tmp_path / "strategies" / name).read_bytes() == (lib / name).read_bytes(), \
+            f"data/strategies/{name} is stale: rerun tools/make_demonstration.py"
+    assert sorted(p.name for p in (tmp_path / "strategies").glob("*.json")) == \
+        sorted(p.name for p in lib.glob("*.json"))
 
 
 def test_script_is_deterministic(script, tmp_path):
     a, b = tmp_path / "a.json", tmp_path / "b.json"
     for p in (a, b):
-        assert run_script(script, "--out", p, "--no-targets").returncode == 0
+        assert run_script(script, "--out", p, "--no-targets", "--no-library").returncode == 0
     assert a.read_bytes() == b.read_bytes()
     assert not (tmp_path / "targets").exists()
 
