@@ -86,10 +86,23 @@ bool is_active(const DemoContact& c, double t) { return t >= c.t_on && t <= c.t_
 
 // Stand-off of an inactive hand: 0 in its active window, rising to `approach_clearance_m`
 // within `approach_time_s` of it along a quintic (C2: no acceleration step
-// for the inverse dynamics to turn into a torque spike).
-double standoff(const DemoContact& c, double t, const PlanOptions& o) {
-  const double gap = t < c.t_on ? c.t_on - t : (t > c.t_off ? t - c.t_off : 0.0);
-  const double s = std::clamp(gap / o.approach_time_s, 0.0, 1.0);
+// for the inverse dynamics to turn into a torque spike). The plan starts and
+// ends at rest, so an approach that would begin before t = 0 (or a retreat
+// that would end after the plan's end, t_end) is squeezed into the time there
+// is: the hand stands at its full stand-off, still, at t = 0. Why: with the
+// approach cut off at t = 0 the plan's first sample had the hand already
+// moving (l_wrist_pitch 2.7 rad/s, waist_roll 1.0 rad/s on a 0.30 x 0.50 m
+// box with the tall-push-press strategy, press active from 0.3 s), and the
+// firmware's PD velocity term at START exceeded waist_roll's 150 N m effort
+// (a torque-limit fault 1 ms after START). Shorter than `approach_time_s / 4`
+// there is no time to approach: the hand then waits on its contact point.
+double standoff(const DemoContact& c, double t, double t_end, const PlanOptions& o) {
+  const bool before = t < c.t_on;
+  const double gap = before ? c.t_on - t : (t > c.t_off ? t - c.t_off : 0.0);
+  const double room = before ? c.t_on : t_end - c.t_off;  // time between the plan's end and the window
+  const double span = std::min(o.approach_time_s, room);
+  if (gap <= 0.0 || span < 0.25 * o.approach_time_s) return 0.0;
+  const double s = std::clamp(gap / span, 0.0, 1.0);
   return o.approach_clearance_m * s * s * s * (10 + s * (6 * s - 15));
 }
 
@@ -296,7 +309,7 @@ void plan_stage::arm_motion(const PlanInputs& in, const PlanOptions& opt, Plan& 
     for (size_t c = 0; c < demo.contacts.size(); ++c) {
       const Vec2 rel = rotate(tg.points[c] - tg.object->pivot(), tg.theta[k]);
       const Vec2 outward = -rotate(tg.normals[c], tg.theta[k]);
-      const double off = radius + standoff(plan.windows[c], tg.t[k], opt);
+      const double off = radius + standoff(plan.windows[c], tg.t[k], tg.t.back(), opt);
       const Eigen::Vector3d p = scene.to_world(rel + off * outward, demo.contacts[c].lateral * depth_scale);
       const bool carried = opt.carry_hands && is_active(plan.windows[c], tg.t[k]);
       const Eigen::Vector3d normal = scene.dir_to_world(outward).normalized();
