@@ -369,7 +369,20 @@ void plan_stage::dynamics(const PlanInputs& in, const PlanOptions& opt, Plan& pl
     plan.hand_force.block<1, 3>(r, 3) = f[1].transpose();
     const Eigen::VectorXd qk = plan.q.row(r).transpose();
     plan.tau_id.row(r) = robot.inverse_dynamics(qk, plan.qd.row(r).transpose(), plan.qdd.row(r).transpose()).transpose();
-    plan.tau_contact.row(r) = robot.contact_torques(qk, f[0], f[1]).transpose();
+    // Each force acts where the sphere touches the box, one radius inside its
+    // centre along the face's inward normal; its moment about the centre is
+    // fed forward too. Without it the low-gain wrists turned under friction
+    // and the spheres rolled: 14 mm of contact-point slip on a 0.29 x 0.50 m
+    // box with one-hand-top (39 N of friction under 82 N of press, wrist kp
+    // 7-13 N m/rad).
+    // Over the last `landing_moment_fade_rad` of the tumble the moment fades
+    // out: the landing face takes the box, and a wrist still holding the
+    // planned friction rocked the landed box (0.03-0.07 rad/s 1 s after the
+    // plan on box-30x52 against 0.0003 without the moment).
+    const HandTargets& ht = plan.hand_targets[k];
+    const double fade = std::clamp((tg.object->tumble_angle - tg.theta[k]) / opt.landing_moment_fade_rad, 0.0, 1.0);
+    const double rad = fade * robot.hand_radius();
+    plan.tau_contact.row(r) = robot.contact_torques(qk, f[0], f[1], -rad * ht.right_normal, -rad * ht.left_normal).transpose();
     const double tau = std::max(std::abs(tg.forces[k].hand_torque), tau_floor);
     for (int h = 0; h < 2; ++h) plan.ratio[h][k] = f[h].norm() / tau;
   }

@@ -275,9 +275,22 @@ Eigen::VectorXd RobotModel::inverse_dynamics(const Eigen::VectorXd& q, const Eig
 }
 
 Eigen::VectorXd RobotModel::contact_torques(const Eigen::VectorXd& q, const Eigen::Vector3d& f_right,
-                                            const Eigen::Vector3d& f_left) const {
-  return hand_jacobian(q, Hand::Right).transpose() * f_right +
-         hand_jacobian(q, Hand::Left).transpose() * f_left;
+                                            const Eigen::Vector3d& f_left, const Eigen::Vector3d& arm_right,
+                                            const Eigen::Vector3d& arm_left) const {
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dof()));
+  const Eigen::Vector3d f[2] = {f_right, f_left};
+  const Eigen::Vector3d arm[2] = {arm_right, arm_left};
+  for (size_t k = 0; k < 2; ++k) {
+    impl_->load_chain(q, k);
+    impl_->jac[k]->JntToJac(impl_->q_chain[k], impl_->j_chain[k]);
+    const Eigen::Vector3d moment = arm[k].cross(f[k]);
+    const auto& idx = impl_->chain_index[k];
+    for (size_t i = 0; i < idx.size(); ++i) {
+      const auto col = impl_->j_chain[k].data.col(static_cast<Eigen::Index>(i));
+      tau(idx[i]) += col.head<3>().dot(f[k]) + col.tail<3>().dot(moment);
+    }
+  }
+  return tau;
 }
 
 Eigen::Vector3d RobotModel::center_of_mass(const Eigen::VectorXd& q) const {

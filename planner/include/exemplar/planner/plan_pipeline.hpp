@@ -34,6 +34,7 @@ struct PlanOptions {
   Select select = Select::Nearest;
   double approach_clearance_m = 0.06;  // hand stand-off from its contact while inactive
   double approach_time_s = 0.4;        // time to close that stand-off before activation
+  double landing_moment_fade_rad = 0.2;  // the hands' friction moment fades out over this much of the tumble's end
   double contact_lead_s = 0.1;         // a plan's contact opens this much before the demonstrated one
   // force/torque ratio uses |tau| >= this * m g ell (dimensionless). It bounds the box servo's
   // authority where the planned hand torque crosses zero (the critical point):

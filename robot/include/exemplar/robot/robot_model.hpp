@@ -73,10 +73,14 @@ class RobotModel {
   // no contact (recursive Newton-Euler over the whole tree).
   Eigen::VectorXd inverse_dynamics(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                                    const Eigen::VectorXd& qdd) const;
-  // J_r^T f_right + J_l^T f_left: the torques to ADD so that each hand pushes
-  // on the object with force f (world frame, newtons, force ON the object).
+  // The torques to ADD so that each hand pushes on the object with force f
+  // (world frame, newtons, force ON the object) at the point `arm` (m, world)
+  // from its sphere's centre: J_v^T f + J_w^T (arm x f) per hand. With the
+  // arms zero, f acts at the centres (J_r^T f_right + J_l^T f_left).
   Eigen::VectorXd contact_torques(const Eigen::VectorXd& q, const Eigen::Vector3d& f_right,
-                                  const Eigen::Vector3d& f_left) const;
+                                  const Eigen::Vector3d& f_left,
+                                  const Eigen::Vector3d& arm_right = Eigen::Vector3d::Zero(),
+                                  const Eigen::Vector3d& arm_left = Eigen::Vector3d::Zero()) const;
 
   // Mass and world centre of mass of the moving links (all but the pelvis).
   double mass() const;
