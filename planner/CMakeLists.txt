@@ -14,7 +14,7 @@ target_link_libraries(exemplar_planner PUBLIC exemplar_robot exemplar_common PRI
 target_compile_options(exemplar_planner PRIVATE -Wall -Wextra -Wpedantic -Werror)
 set_target_properties(exemplar_planner PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_executable(exemplar-plan cli/main.cpp cli/cli_util.cpp cli/cmd_plan.cpp)
+add_executable(exemplar-plan cli/main.cpp cli/cli_util.cpp cli/cmd_plan.cpp cli/cmd_coverage.cpp)
 target_link_libraries(exemplar-plan PRIVATE exemplar_planner CLI11::CLI11)
 target_compile_definitions(exemplar-plan PRIVATE EXEMPLAR_PYTHON="${EXEMPLAR_VENV}/bin/python"
   EXEMPLAR_DATA="${CMAKE_SOURCE_DIR}/data")
@@ -28,3 +28,7 @@ target_compile_definitions(exemplar-bench-regions PRIVATE EXEMPLAR_DATA="${CMAKE
 add_executable(exemplar-bench-plan bench/bench_plan.cpp)
 target_link_libraries(exemplar-bench-plan PRIVATE exemplar_planner)
 target_compile_definitions(exemplar-bench-plan PRIVATE EXEMPLAR_DATA="${CMAKE_SOURCE_DIR}/data")
+
+add_executable(exemplar-bench-coverage bench/bench_coverage.cpp)
+target_link_libraries(exemplar-bench-coverage PRIVATE exemplar_planner)
+target_compile_definitions(exemplar-bench-coverage PRIVATE EXEMPLAR_DATA="${CMAKE_SOURCE_DIR}/data")

@@ -1,13 +1,18 @@
-// exemplar-plan plan: demonstration + target -> plan table (+ report), and
-// exemplar-plan inspect: a plan table's header, checks and samples.
+// exemplar-plan plan: demonstration (or a strategy library) + target -> plan
+// table (+ report), and exemplar-plan inspect: a plan table's header, checks
+// and samples. With a library every strategy is planned, one line each, and
+// the best by region margin is written (docs/strategy-library.md).
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "exemplar/planner/library.hpp"
 #include "exemplar/planner/plan_pipeline.hpp"
 #include "exemplar/planner/plan_report.hpp"
 #include "exemplar/planner/problem_json.hpp"
+#include "exemplar/planner/strategy_choice.hpp"
 
 #include <sys/stat.h>
 
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -17,7 +22,8 @@ namespace exemplar::cli {
 namespace {
 
 struct PlanArgs {
-  std::string demo, target, out, report;
+  std::vector<std::string> inputs;  // DEMO... TARGET
+  std::string out, report;
   std::string robot = EXEMPLAR_DATA "/robot/humanoid.urdf";
   std::string scene = EXEMPLAR_DATA "/scene.json";
   std::string select = "nearest";
@@ -26,9 +32,10 @@ struct PlanArgs {
 };
 
 void write_report(const std::string& dir, const Plan& plan, const Demonstration& demo, const Target& target,
-                  const RobotModel& robot, const Scene& scene, Select select, bool plots) {
+                  const RobotModel& robot, const Scene& scene, Select select, bool plots, const Json& strategy) {
   mkdir(dir.c_str(), 0777);
-  const Json summary = plan_summary_json(plan, robot);
+  Json summary = plan_summary_json(plan, robot);
+  summary.update(strategy);  // "strategy" and "strategies" (docs/strategy-library.md)
   write_json(summary, dir + "/summary.json");
   write_json(regions_json(plan.problem, plan.regions, select),
              dir + "/regions.json");
@@ -55,19 +62,27 @@ auto parse_file(const std::string& path, Parse parse) {
   }
 }
 
-int run_plan(const PlanArgs& a) {
-  const Demonstration demo = parse_file(a.demo, parse_demonstration);
-  const Target target = parse_file(a.target, parse_target);
-  const RobotModel robot = RobotModel::load(a.robot);
-  const Scene scene = Scene::load(a.scene);
-  PlanOptions opt = a.options;
-  opt.select = a.select == "center" ? Select::Center : Select::Nearest;
+Json outcome_json(const StrategyOutcome& o) {
+  Json j = {{"name", o.name}, {"demonstration", o.demonstration}, {"feasible", o.feasible},
+            {"margin_m", o.margin_m ? Json(*o.margin_m) : Json(nullptr)}, {"ground_beta", beta_json(o.ground_beta)},
+            {"check", o.feasible ? Json(nullptr) : Json(o.check)}, {"reason", o.feasible ? Json(nullptr) : Json(o.reason)},
+            {"ms", o.ms}};
+  return j;
+}
 
-  std::fprintf(stderr, "planning %s -> %s on %s (%zu joints)\n", a.demo.c_str(), a.target.c_str(),
-               robot.name().c_str(), robot.dof());
-  const Plan plan = make_plan(demo, target, robot, scene, opt);
+// The summary's "strategy" (the one planned) and "strategies" (every one tried).
+Json strategy_json(const std::vector<StrategyOutcome>& outcomes, size_t best) {
+  Json all = Json::array();
+  for (const StrategyOutcome& o : outcomes) all.push_back(outcome_json(o));
+  const StrategyOutcome& b = outcomes[best];
+  return {{"strategy", {{"name", b.name}, {"demonstration", b.demonstration}, {"margin_m", b.margin_m.value_or(0.0)}}},
+          {"strategies", all}};
+}
+
+// What `plan` prints and writes once a plan exists (the same for one demonstration and a library).
+void finish_plan(const PlanArgs& a, const Plan& plan, const Demonstration& demo, const Target& target,
+                 const RobotModel& robot, const Scene& scene, const PlanOptions& opt, const Json& strategy) {
   write_plan_file(a.out, plan.bytes);
-
   for (size_t c = 0; c < plan.regions.contacts.size(); ++c) {
     const ContactRegion& r = plan.regions.contacts[c];
     std::fprintf(stderr, "  contact %-8s %s hand, edge %d u=%.3f (%.3f, %.3f) m\n", r.name.c_str(),
@@ -86,7 +101,63 @@ int run_plan(const PlanArgs& a) {
   std::fprintf(stderr, "wrote %s: %zu samples at %.0f Hz, %zu channels, %zu bytes\n", a.out.c_str(),
                static_cast<size_t>(plan.table.samples.rows()), 1e6 / plan.table.period_us,
                plan.table.channels.size(), plan.bytes.size());
-  if (!a.report.empty()) write_report(a.report, plan, demo, target, robot, scene, opt.select, a.plots);
+  if (!a.report.empty()) write_report(a.report, plan, demo, target, robot, scene, opt.select, a.plots, strategy);
+}
+
+int run_plan(const PlanArgs& a) {
+  const std::vector<std::string> demo_paths(a.inputs.begin(), a.inputs.end() - 1);
+  const std::string& target_path = a.inputs.back();
+  const Library library = read_library(demo_paths);
+  const Target target = parse_file(target_path, parse_target);
+  const RobotModel robot = RobotModel::load(a.robot);
+  const Scene scene = Scene::load(a.scene);
+  PlanOptions opt = a.options;
+  opt.select = a.select == "center" ? Select::Center : Select::Nearest;
+
+  if (library.single_demonstration) {
+    // One demonstration: the output of the planner before libraries existed.
+    const Strategy& s = library.strategies[0];
+    std::fprintf(stderr, "planning %s -> %s on %s (%zu joints)\n", demo_paths[0].c_str(), target_path.c_str(),
+                 robot.name().c_str(), robot.dof());
+    const auto t0 = std::chrono::steady_clock::now();
+    const Plan plan = make_plan(s.demo, target, robot, scene, opt);
+    StrategyOutcome o;
+    o.name = s.name;
+    o.demonstration = s.demonstration;
+    o.feasible = true;
+    o.margin_m = region_margin(plan.problem.target, plan.regions);
+    o.ground_beta = plan.regions.ground_beta;
+    o.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    finish_plan(a, plan, s.demo, target, robot, scene, opt, strategy_json({o}, 0));
+    return 0;
+  }
+
+  std::fprintf(stderr, "planning %s (%zu strategies) -> %s on %s (%zu joints)\n", library.source.c_str(),
+               library.strategies.size(), target_path.c_str(), robot.name().c_str(), robot.dof());
+  const StrategyChoice choice = choose_strategy(library, target, robot, scene, opt);
+  for (const StrategyOutcome& o : choice.outcomes) std::fprintf(stderr, "  %s\n", outcome_line(o).c_str());
+  if (choice.best < 0) {
+    std::string why;
+    for (const StrategyOutcome& o : choice.outcomes) why += (why.empty() ? "" : "; ") + o.name + ": " + o.check;
+    throw PlanError("strategy", "none of the " + std::to_string(choice.outcomes.size()) +
+                                    " strategies is feasible (" + why + ")");
+  }
+  const StrategyOutcome& best = choice.outcomes[static_cast<size_t>(choice.best)];
+  if (choice.runner_up >= 0) {
+    const StrategyOutcome& next = choice.outcomes[static_cast<size_t>(choice.runner_up)];
+    const bool tie = best.margin_m.value_or(0.0) == next.margin_m.value_or(0.0);
+    std::fprintf(stderr, "chose %s: region margin %.4f m (runner-up %s, %.4f m%s)\n", best.name.c_str(),
+                 best.margin_m.value_or(0.0), next.name.c_str(), next.margin_m.value_or(0.0),
+                 tie ? "; a tie, to the larger ground beta" : "");
+  } else {
+    std::fprintf(stderr, "chose %s: region margin %.4f m (the only feasible strategy)\n", best.name.c_str(),
+                 best.margin_m.value_or(0.0));
+  }
+  const Strategy* s = nullptr;
+  for (const Strategy& k : library.strategies)
+    if (k.name == best.name) s = &k;
+  finish_plan(a, *best.plan, s->demo, target, robot, scene, opt,
+              strategy_json(choice.outcomes, static_cast<size_t>(choice.best)));
   return 0;
 }
 
@@ -94,9 +165,11 @@ int run_plan(const PlanArgs& a) {
 
 Runner add_plan_command(CLI::App& app) {
   auto a = std::make_shared<PlanArgs>();
-  CLI::App* cmd = app.add_subcommand("plan", "Adapt a demonstration to a target: regions, Eq 13, forces, IK, plan table");
-  cmd->add_option("DEMO", a->demo, "Demonstration JSON (docs/demonstration-format.md)")->required();
-  cmd->add_option("TARGET", a->target, "Target object JSON")->required();
+  CLI::App* cmd = app.add_subcommand("plan", "Adapt a demonstration (or the best strategy of a library) to a target: regions, Eq 13, forces, IK, plan table");
+  cmd->add_option("DEMO... TARGET", a->inputs,
+                  "A demonstration JSON (docs/demonstration-format.md), a strategy library (its library.json or "
+                  "its folder, docs/strategy-library.md) or several demonstration files; then the target object JSON")
+      ->required()->expected(2, -1)->type_name("PATH");
   cmd->add_option("-o,--output", a->out, "Plan table to write (docs/plan-format.md)")->required();
   cmd->add_option("--report", a->report, "Folder for summary.json and the plots (Fig 3, joints, regions)");
   cmd->add_flag("--no-plots{false}", a->plots, "With --report: the JSON documents only (the plots take ~3 s)");

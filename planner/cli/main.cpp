@@ -2,8 +2,9 @@
 //   regions  independent contact regions on the target (Eqs 1-12), optional plot
 //   beta     beta of every hand contact at given target points
 //   sweep    Fig 8 left / Fig 9 style parameter sweeps
-//   plan     demonstration + target -> plan table (cmd_plan.cpp)
+//   plan     demonstration (or a strategy library) + target -> plan table (cmd_plan.cpp)
 //   inspect  a plan table's header, checks and samples (cmd_plan.cpp)
+//   coverage a strategy library's coverage map (cmd_coverage.cpp)
 // Bad input: exit 2 and one line on stderr naming the field.
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -106,6 +107,7 @@ int main(int argc, char** argv) {
 
   const cli::Runner plan_cmd = cli::add_plan_command(app);
   const cli::Runner inspect_cmd = cli::add_inspect_command(app);
+  const cli::Runner coverage_cmd = cli::add_coverage_command(app);
 
   try {
     app.parse(argc, argv);
@@ -120,7 +122,7 @@ int main(int argc, char** argv) {
   const Select select = selects.at(select_name);
 
   try {
-    for (const cli::Runner& run : {plan_cmd, inspect_cmd})
+    for (const cli::Runner& run : {plan_cmd, inspect_cmd, coverage_cmd})
       if (const int rc = run(); rc >= 0) return rc;
     const Problem pb = load_problem(problem_path);
     if (*regions) {
