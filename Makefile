@@ -5,6 +5,8 @@ JOBS  ?= $(shell nproc)
 VENV  := $(CURDIR)/.venv
 PY    := $(VENV)/bin/python
 OUT   ?= out/demo
+# make demo DEMO=data/strategies: the closed loop plans from a library (default: the shipped demonstration)
+DEMO  ?=
 
 .PHONY: all bootstrap configure build test test-all demo bench clean
 
@@ -30,11 +32,12 @@ test-all: build
 	@$(PY) -m pytest -q
 
 demo: build
-	@tools/demo.sh $(OUT)
+	@tools/demo.sh $(OUT) $(DEMO)
 
 bench: build
 	@$(BUILD)/bin/exemplar-bench-regions
 	@$(BUILD)/bin/exemplar-bench-plan
+	@$(BUILD)/bin/exemplar-bench-coverage
 	@$(BUILD)/bin/exemplar-bench-fw
 	@$(BUILD)/bin/exemplar-bench-sim
 	@$(PY) -m exemplar.run.bench

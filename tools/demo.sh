@@ -9,10 +9,16 @@
 #     LCM, the firmware and the ODE simulator run it in lockstep over real UDP
 #     multicast on loopback inside a private network namespace, and the task
 #     is judged from the simulator's ground truth; planned vs measured, the
-#     Fig 10 filmstrip and the LCM log (lcm-logplayer / lcm-spy) are written.
+#     Fig 10 filmstrip and the LCM log (lcm-logplayer / lcm-spy) are written;
+#  3. the strategy library's coverage map (data/strategies/, when it exists):
+#     which boxes each strategy serves and which wins (docs/strategy-library.md).
+#   tools/demo.sh [OUT] [DEMO]   DEMO: a demonstration or a library for the
+#   closed loop (default data/demonstration.json; make demo DEMO=data/strategies)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 out=${1:-$root/out/demo}
+demo=${2:-$root/data/demonstration.json}
+library=$root/data/strategies
 plan=$root/build/bin/exemplar-plan
 py=$root/.venv/bin/python
 problem=$root/data/example_problem.json
@@ -26,13 +32,21 @@ for vary in aspect mu beta; do
   "$plan" sweep "$problem" --vary "$vary" -o "$out/sweep-$vary.json" --plot "$out/sweep-$vary.png"
 done
 
-echo "== closed loop: shipped demonstration -> 0.30 x 0.52 m, 5.4 kg box (planner, firmware over LCM, ODE simulator)"
+if [ -d "$library" ]; then
+  echo "== coverage map of the strategy library $library (pivot-to-COM angle x mu_hand)"
+  "$plan" coverage "$library" -o "$out/coverage.json" --plot "$out/coverage.png"
+else
+  echo "== coverage map: skipped ($library does not exist yet)"
+fi
+
+echo "== closed loop: $(basename "$demo") -> 0.30 x 0.52 m, 5.4 kg box (planner, firmware over LCM, ODE simulator)"
 status=0
-"$py" -m exemplar.run "$root/data/demonstration.json" "$root/data/targets/box-30x52.json" --out "$out" || status=$?
+"$py" -m exemplar.run "$demo" "$root/data/targets/box-30x52.json" --out "$out" || status=$?
 "$plan" inspect "$out/plan.bin" > "$out/plan-inspect.txt" 2>/dev/null || true
 
 echo "== outputs in $out ($(( $(date +%s) - t0 )) s):"
-for f in plan/regions.png plan/fig3-forces.png plan/joints.png planned-vs-measured.png filmstrip.png run.lcm result.json; do
+for f in plan/regions.png plan/fig3-forces.png plan/joints.png planned-vs-measured.png filmstrip.png run.lcm result.json \
+         $([ -d "$library" ] && echo coverage.png); do
   [ -e "$out/$f" ] && echo "  $f" || echo "  $f (missing)"
 done
 echo "  replay the log: $root/.venv/bin/lcm-logplayer $out/run.lcm  (and lcm-spy with build/lcmtypes on its class path)"

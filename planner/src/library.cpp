@@ -93,7 +93,7 @@ Library parse_library_file(const std::string& path, const Json& doc) {
       try {
         demo_doc = read_json_file(s.demonstration);
       } catch (const InputError& e) {
-        throw InputError(at + ".demonstration", e.what());
+        throw InputError(at + ".demonstration", rel + ": " + e.message());
       }
       if (format_of(demo_doc) != kDemoFormat)
         throw InputError(at + ".demonstration", rel + ": format: expected \"" + kDemoFormat + "\"");

@@ -1,6 +1,10 @@
-"""python -m exemplar.run: one demonstration, one target, one scenario, the whole loop.
+"""python -m exemplar.run: one demonstration (or a strategy library), one target, one scenario, the whole loop.
 
-    python -m exemplar.run DEMO.json TARGET.json [--scenario S.json] [--out DIR] [--realtime] [--transport can]
+    python -m exemplar.run DEMO TARGET.json [--scenario S.json] [--out DIR] [--realtime] [--transport can]
+
+DEMO is a demonstration JSON or a strategy library (a library.json or its
+folder, docs/strategy-library.md): the planner plans with every strategy and
+runs the one with the largest region margin.
 
 The sequence (exemplar.run.sequence) plans, starts the firmware and the
 simulator, perceives the box, uploads the plan, ARMs, STARTs, waits for DONE
@@ -21,7 +25,8 @@ from exemplar.paths import ROOT
 
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m exemplar.run", allow_abbrev=False, description=__doc__.split("\n\n")[0])
-    ap.add_argument("demo", help="demonstration JSON (docs/demonstration-format.md)")
+    ap.add_argument("demo", help="demonstration JSON (docs/demonstration-format.md), or a strategy library: "
+                                 "library.json or its folder (docs/strategy-library.md)")
     ap.add_argument("target", help="target object JSON")
     ap.add_argument("--scenario", help="simulator scenario JSON (sim/README.md)")
     ap.add_argument("--out", default=str(ROOT / "out" / "run"), help="output folder")

@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from exemplar.formats import demonstration
+from exemplar.formats import demonstration, library
 from exemplar.formats.fw_codes import State
 from exemplar.run.link import log
 
@@ -68,7 +68,8 @@ def judge(args, out: pathlib.Path, summary, plan, duration, truth_msgs, statuses
     running = [s for s in statuses if s.state == State.RUNNING]
     t_start = (min(s.utime - s.plan_time * 1e6 for s in running) * 1e-6) if running else t_start_fallback
     tumble = float(json.loads((out / "plan" / "regions.json").read_text())["target"]["tumble_angle"])
-    contacts = demonstration.contacts(demonstration.read(args.demo))
+    # The demonstration the plan was made from (a library's chosen strategy).
+    contacts = demonstration.contacts(demonstration.read(library.chosen_demonstration(summary, args.demo)))
     hands = [c.hand for c in contacts]
     active = [c.active for c in contacts]
     force_plan = np.stack([np.linalg.norm(plan["hand_force"][:, 3 * h:3 * h + 3], axis=1) for h in range(2)], 1)

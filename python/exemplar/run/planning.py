@@ -1,7 +1,11 @@
 """What the closed loop plans, with `exemplar-plan plan`: the plan itself (its
 report's JSON now, its plots after the run), and, when the box is perceived,
 first a plan whose first posture the simulator starts in before the box is seen.
-Exit status 2 (RunError) when no plan exists, 3 when the planner failed."""
+`args.demo` is a demonstration or a strategy library (docs/strategy-library.md):
+the planner chooses the strategy, and what depends on the demonstration (the
+starting contacts here, the judge's contacts) reads the chosen one from the
+plan's summary.json. Exit status 2 (RunError) when no plan exists, 3 when the
+planner failed."""
 from __future__ import annotations
 
 import json
@@ -10,7 +14,7 @@ import subprocess
 
 import numpy as np
 
-from exemplar.formats import demonstration
+from exemplar.formats import demonstration, library
 from exemplar.paths import BIN
 from exemplar.run.link import RunError, log
 
@@ -34,11 +38,12 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float = 0.03
     that much nearer does not start inside a hand (measured: a 229 N shove
     with the box 2 cm nearer and the plain plan's first posture). The
     firmware's ARM approach then brings the hands onto the box as seen."""
-    make_plan(args.demo, args.target, out, plan_args + ["--scene", str(args.scene), "--no-plots"], name="nominal")
-    summary = json.loads((out / "nominal" / "summary.json").read_text())
+    summary = make_plan(args.demo, args.target, out, plan_args + ["--scene", str(args.scene), "--no-plots"],
+                        name="nominal")
+    chosen = library.chosen_demonstration(summary, args.demo)  # a library's chosen strategy
     vertices = np.array(json.loads((out / "nominal" / "regions.json").read_text())["target"]["vertices"], float)
     scene = json.loads(pathlib.Path(args.scene).read_text())
-    starting = {c.name for c in demonstration.contacts(demonstration.read(args.demo)) if c.active_at_start}
+    starting = {c.name for c in demonstration.contacts(demonstration.read(chosen)) if c.active_at_start}
     push = np.zeros(2)
     for c in summary["contacts"]:
         if c["name"] in starting:
@@ -50,7 +55,8 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float = 0.03
         scene["pivot"] = list(np.array(scene["pivot"]) + push[0] * np.array(scene["plane_x"]))
     path = out / "scene-first-posture.json"
     path.write_text(json.dumps(scene, indent=1) + "\n")
-    make_plan(args.demo, args.target, out, plan_args + ["--scene", str(path)], name="first-posture", report=False)
+    # The chosen strategy's own demonstration: the first posture is that strategy's.
+    make_plan(chosen, args.target, out, plan_args + ["--scene", str(path)], name="first-posture", report=False)
     return out / "first-posture.bin"
 
 
@@ -65,6 +71,19 @@ def plan_before_start(args, out: pathlib.Path, plan_args):
     return out / "plan.bin", plan_for(args, out, plan_args + ["--scene", str(args.scene)])
 
 
+def log_strategies(summary: dict):
+    """With a library: one line per strategy tried, and the one chosen."""
+    tried = summary.get("strategies") or []
+    if len(tried) < 2:
+        return
+    for t in tried:
+        if t["feasible"]:
+            log(f"  strategy {t['name']}: feasible, region margin {t['margin_m'] * 100:.1f} cm")
+        else:
+            log(f"  strategy {t['name']}: refused: {t['reason']}")
+    log(f"  chose {summary['strategy']['name']} ({summary['strategy']['demonstration']})")
+
+
 def plan_for(args, out: pathlib.Path, plan_args):
     """The plan the run executes: out/plan.bin with its report in out/plan/."""
     from exemplar.formats.plan_table import read_plan
@@ -76,6 +95,7 @@ def plan_for(args, out: pathlib.Path, plan_args):
     plan_bytes = (out / "plan.bin").read_bytes()
     plan = read_plan(plan_bytes)
     duration = plan.sample_count * plan.period_us * 1e-6 - plan.period_us * 1e-6
+    log_strategies(summary)
     for c in summary["contacts"]:
         log(f"  contact {c['name']}: {c['hand']} hand, edge {c['edge']} u={c['u']:.3f}, "
             f"peak planned force {c['peak_force']:.1f} N")

@@ -1,7 +1,12 @@
-"""Seeded robustness trials of the closed loop (issue 6): one demonstration,
-one target, N perturbed simulator scenarios, each run by exemplar.run.
+"""Seeded robustness trials of the closed loop (issue 6): one demonstration
+(or a strategy library), one target, N perturbed simulator scenarios, each run
+by exemplar.run.
 
     python -m exemplar.run.trials DEMO TARGET --family offset [--trials 10] [--need 9] [--jobs 2] [--out DIR]
+
+DEMO is a demonstration JSON or a strategy library (library.json or its folder,
+docs/strategy-library.md); with a library the friction family takes the hand
+friction of the strategy the planner chooses when the target does not give it.
 
 Families (the issue's three, each on its own):
   offset    the box up to 2 cm off its expected place along and across the
@@ -70,10 +75,29 @@ def run_trial(demo, target, scen_path: pathlib.Path, out: pathlib.Path, timeout:
     return result
 
 
+def demo_mu_hand(demo, target, out: pathlib.Path) -> float:
+    """The hand friction the plan assumes when the target gives none: its
+    demonstration's; with a library, that of the strategy the planner chooses
+    (one plan, without plots, into out/chosen/)."""
+    from exemplar.formats import library
+    from exemplar.run import planning
+    from exemplar.run.link import RunError
+
+    lib = library.read(demo)
+    mus = {json.loads(s.demonstration.read_text())["mu_hand"] for s in lib.strategies}
+    if len(mus) == 1:
+        return float(mus.pop())
+    try:
+        summary = planning.make_plan(demo, target, out, ["--no-plots"], name="chosen")
+    except RunError as e:
+        raise SystemExit(f"python -m exemplar.run.trials: no plan: {e}")
+    return float(json.loads(library.chosen_demonstration(summary, demo).read_text())["mu_hand"])
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m exemplar.run.trials", allow_abbrev=False, description=__doc__.split("\n\n")[0])
-    ap.add_argument("demo")
-    ap.add_argument("target")
+    ap.add_argument("demo", help="demonstration JSON, or a strategy library (library.json or its folder)")
+    ap.add_argument("target", help="target object JSON")
     ap.add_argument("--family", required=True, choices=FAMILIES)
     ap.add_argument("--trials", type=int, default=10, help="how many trials, a count")
     ap.add_argument("--need", type=int, default=9, help="successes required for exit status 0")
@@ -87,9 +111,8 @@ def main(argv=None) -> int:
 
     out = pathlib.Path(args.out) / args.family
     out.mkdir(parents=True, exist_ok=True)
-    demo = json.loads(pathlib.Path(args.demo).read_text())
     tgt = json.loads(pathlib.Path(args.target).read_text())
-    mu_hand = float(tgt.get("mu_hand", demo["mu_hand"]))
+    mu_hand = float(tgt["mu_hand"]) if "mu_hand" in tgt else demo_mu_hand(args.demo, args.target, out)
 
     jobs = {}
     print(f"{args.family}: {args.trials} trials of {pathlib.Path(args.target).stem}, {args.jobs} at a time", flush=True)
