@@ -87,6 +87,7 @@ def demo_mu_hand(demo, target, out: pathlib.Path) -> float:
     mus = {json.loads(s.demonstration.read_text())["mu_hand"] for s in lib.strategies}
     if len(mus) == 1:
         return float(mus.pop())
+    out.mkdir(parents=True, exist_ok=True)
     try:
         summary = planning.make_plan(demo, target, out, ["--no-plots"], name="chosen")
     except RunError as e:

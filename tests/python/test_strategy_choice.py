@@ -309,3 +309,44 @@ def test_coverage_refuses_bad_grids(run_plan, lib_dir, tmp_path):
     assert r.returncode == 2 and "--angles-deg" in r.stderr, r.stderr
     r = run_plan("coverage", lib_dir, "--mu", "0.2", "1", "2.5", "-o", tmp_path / "c.json")
     assert r.returncode == 2 and "--mu" in r.stderr, r.stderr
+
+
+# ----------------------------------------------------------------------------- exemplar.run's planning
+
+def test_the_run_plans_with_the_chosen_strategy(lib_dir, tmp_path, repo_root, cli):
+    """exemplar.run's planning with a library: the nominal plan chooses, the
+    simulator's first posture is that strategy's own plan, the run's plan and
+    the judge's contacts are the chosen demonstration's."""
+    import types
+
+    from exemplar.formats import demonstration
+    from exemplar.run import planning
+
+    target = box_target(tmp_path / "t.json", 0.44, 0.31)  # only squat covers it
+    scene = repo_root / "data" / "scene.json"
+    args = types.SimpleNamespace(demo=str(lib_dir), target=str(target), scene=str(scene), perceive=True)
+    first = planning.clear_first_posture(args, tmp_path, [])
+    nominal = json.loads((tmp_path / "nominal" / "summary.json").read_text())
+    assert nominal["strategy"]["name"] == "squat"
+    direct = tmp_path / "direct.bin"
+    r = subprocess.run([str(cli), "plan", str(lib_dir / "demos" / "squat.json"), str(target), "-o", str(direct),
+                        "--scene", str(tmp_path / "scene-first-posture.json")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert first.read_bytes() == direct.read_bytes()
+    summary, plan_bytes, plan, duration = planning.plan_for(args, tmp_path, ["--scene", str(scene)])
+    assert summary["strategy"]["name"] == "squat" and duration > 0
+    chosen = library.chosen_demonstration(summary, args.demo)
+    assert chosen == lib_dir / "demos" / "squat.json"
+    assert [c.name for c in demonstration.contacts(demonstration.read(chosen))] == ["push", "press"]
+
+
+def test_trials_take_the_chosen_strategys_friction(lib_dir, tmp_path, repo_root):
+    from exemplar.run import trials
+
+    gen = load_generator(repo_root)
+    gen.BOX_W, gen.BOX_H, gen.MU_HAND = 0.26, 0.50, 0.7
+    gen.write(tmp_path / "lib" / "slim.json", gen.demonstration(3.0, 120.0, 0.5))
+    (tmp_path / "lib" / "shipped.json").write_text((repo_root / "data" / "demonstration.json").read_text())
+    target = box_target(tmp_path / "t.json", 0.24, 0.49)  # only slim covers it
+    assert trials.demo_mu_hand(tmp_path / "lib", target, tmp_path / "out") == 0.7
+    assert trials.demo_mu_hand(repo_root / "data" / "demonstration.json", target, tmp_path / "out") == 0.5
