@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <memory>
 
@@ -56,18 +57,20 @@ int run_coverage(const CoverageArgs& a) {
                g.mu_from, g.mu_to, g.half_diagonal_m, g.beta);
   const bool tty = isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   const CoverageMap map = coverage_map(library, g, robot, scene, [tty](int k, int n) {
     if (tty) std::fprintf(stderr, "\rcoverage: mu_hand row %d/%d%s", k, n, k == n ? "\n" : "");
     else if (k == n || k % std::max(1, n / 4) == 0) std::fprintf(stderr, "coverage: mu_hand row %d/%d\n", k, n);
   });
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   const Json doc = coverage_json(map, library.source);
   write_json(doc, a.out);
   for (const Json& st : doc["strategies"])
     std::fprintf(stderr, "  strategy %s: feasible in %zu of %zu cells\n", st["name"].get<std::string>().c_str(),
                  st["feasible_cells"].get<size_t>(), cells);
-  std::fprintf(stderr, "  library: %zu of %zu cells covered; %zu region computations in %.3f s\n",
-               doc["library_map"]["covered_cells"].get<size_t>(), cells, cells * library.strategies.size(), s);
+  std::fprintf(stderr, "  library: %zu of %zu cells covered; %zu region computations in %.3f s (%.3f s CPU)\n",
+               doc["library_map"]["covered_cells"].get<size_t>(), cells, cells * library.strategies.size(), s, cpu);
   if (!a.plot.empty()) {
     std::string path = a.out;
     const bool temp = path.empty() || path == "-";

@@ -196,6 +196,22 @@ def coverage(cli, lib_dir, tmp_path_factory):
     return json.loads((out / "coverage.json").read_text()), r.stderr
 
 
+@pytest.fixture(scope="module")
+def spot_lib(repo_root, lib_dir):
+    """The shipped library (data/strategies/) once it exists, else the temporary one."""
+    shipped = repo_root / "data" / "strategies"
+    return shipped if (shipped / "library.json").exists() else lib_dir
+
+
+@pytest.fixture(scope="module")
+def spot_coverage(cli, spot_lib, tmp_path_factory):
+    out = tmp_path_factory.mktemp("spot-coverage")
+    r = subprocess.run([str(cli), "coverage", str(spot_lib), "-o", str(out / "coverage.json")],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    return json.loads((out / "coverage.json").read_text())
+
+
 def cell_box(doc, i, j):
     a = math.radians(doc["angles_deg"][j])
     ell = doc["half_diagonal_m"]
@@ -230,12 +246,12 @@ def test_coverage_map_shape_and_winners(coverage):
     assert lib["covered_cells"] > max(s["feasible_cells"] for s in doc["strategies"])
 
 
-def test_coverage_cells_match_the_regions_command(coverage, run_plan, lib_dir, tmp_path):
+def test_coverage_cells_match_the_regions_command(spot_coverage, run_plan, spot_lib, tmp_path):
     """50 seeded cells, each strategy: the map's verdict and ground beta against
     `exemplar-plan regions` on that cell's region problem, built here from the
     demonstration and the box (fast; the full planner is the slow test below)."""
-    doc, _ = coverage
-    lib = library.read(lib_dir)
+    doc = spot_coverage
+    lib = library.read(spot_lib)
     demos = {s.name: json.loads(s.demonstration.read_text()) for s in lib.strategies}
     for i, j in seeded_cells(doc):
         w, h = cell_box(doc, i, j)
@@ -259,17 +275,17 @@ def test_coverage_cells_match_the_regions_command(coverage, run_plan, lib_dir, t
 
 
 @pytest.mark.slow
-def test_coverage_cells_match_planning_the_cell(coverage, run_plan, lib_dir, tmp_path, repo_root):
+def test_coverage_cells_match_planning_the_cell(spot_coverage, run_plan, spot_lib, tmp_path, repo_root):
     """50 seeded cells planned with `exemplar-plan plan LIBRARY cell.json`: each
     strategy's region-stage verdict (refused by "ground role" or "empty region",
     or not) must be the map's. How many cells a later stage refuses, and why, is
     printed and written to out/coverage-spot-check.json."""
-    doc, _ = coverage
+    doc = spot_coverage
     later, checked = [], 0
     for i, j in seeded_cells(doc):
         w, h = cell_box(doc, i, j)
         target = box_target(tmp_path / "cell.json", w, h, mass=5.0, mu_hand=doc["mu_hand"][i])
-        r = run_plan("plan", lib_dir, target, "-o", tmp_path / "p.bin", timeout=300)
+        r = run_plan("plan", spot_lib, target, "-o", tmp_path / "p.bin", timeout=300)
         assert r.returncode in (0, 2), r.stderr
         lines = strategy_lines(r.stderr)
         assert len(lines) == len(doc["strategies"]), r.stderr
@@ -285,7 +301,8 @@ def test_coverage_cells_match_planning_the_cell(coverage, run_plan, lib_dir, tmp
                               "strategy": s["name"], "check": check, "line": reason.strip()})
     out = repo_root / "out"
     out.mkdir(exist_ok=True)
-    (out / "coverage-spot-check.json").write_text(json.dumps({"checked": checked, "later_stage": later}, indent=1))
+    (out / "coverage-spot-check.json").write_text(json.dumps({"library": str(spot_lib), "checked": checked,
+                                                              "later_stage": later}, indent=1))
     print(f"\n{checked} strategy-cells checked; {len(later)} passed the region stage but a later stage refused:")
     for x in later:
         print(f"  {x['line']}  [angle {x['angle_deg']:.1f} deg, mu {x['mu_hand']:.2f}]")
