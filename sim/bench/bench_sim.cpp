@@ -155,9 +155,18 @@ double bench_lockstep(const Setup& s, int steps, double* wall_rate) {
 
 int main(int argc, char** argv) {
   int steps = 10000;
-  for (int i = 1; i + 1 < argc; ++i)
-    if (!std::strcmp(argv[i], "--steps")) steps = std::atoi(argv[i + 1]);
+  bool lockstep_only = false;  // python -m exemplar.run.bench: the in-process rate to hold the closed loop's against
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--steps") && i + 1 < argc) steps = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--lockstep-only")) lockstep_only = true;
+  }
   const Setup s = make_setup();
+  if (lockstep_only) {
+    double wall_rate = 0;
+    const double cpu_rate = bench_lockstep(s, steps, &wall_rate);
+    std::printf("lockstep_in_process steps %d steps_per_wall_s %.1f steps_per_cpu_s %.1f\n", steps, wall_rate, cpu_rate);
+    return 0;
+  }
   std::printf("exemplar-bench-sim: full humanoid (17 joints) and the 0.30 x 0.52 m box on the table, right hand pressing, "
               "%d steps of 1 ms; steps per CPU second of one thread (goal 10000 on one core)\n", steps);
   // Each line: the median of three runs (the machine may be shared); the first run also prints its details.

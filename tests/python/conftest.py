@@ -1,5 +1,7 @@
 """Shared fixtures of the Python tests: repo root, the CLIs, a plan of the shipped
-demonstration, and a private network namespace for processes talking LCM."""
+demonstration, and the isolation of processes talking LCM (`ns`: a private network
+namespace, or an LCM URL of the test's own: pytest --isolation {auto,netns,url},
+default auto = netns where available; exemplar.procs.isolation)."""
 import os
 import pathlib
 import subprocess
@@ -12,6 +14,17 @@ ROOT = HERE.parent.parent
 CLI = ROOT / "build" / "bin" / "exemplar-plan"
 FW = pathlib.Path(os.environ.get("EXEMPLAR_FW", ROOT / "build" / "bin" / "exemplar-fw"))
 sys.path.insert(0, str(HERE))  # so tests can `import spec_reference`
+
+
+def pytest_addoption(parser):
+    parser.addoption("--isolation", choices=("auto", "netns", "url"), default=os.environ.get("EXEMPLAR_ISOLATION", "auto"),
+                     help="how process tests keep their LCM traffic apart: netns (root), url (any user), "
+                          "auto (netns where available); also EXEMPLAR_ISOLATION")
+
+
+@pytest.fixture(scope="session")
+def isolation_mode(request):
+    return request.config.getoption("--isolation")
 
 
 @pytest.fixture(scope="session")
@@ -73,13 +86,14 @@ def shipped_plan_file(run_plan, tmp_path_factory):
 
 
 @pytest.fixture
-def ns(fw):
-    """A fresh private network namespace (loopback + multicast route) for LCM between processes."""
-    from exemplar.procs.netns import NetNamespace
+def ns(fw, isolation_mode):
+    """This test's isolation for LCM between processes (exemplar.procs.isolation): .url, .popen,
+    .lcm(), .entered(); a private network namespace or an LCM URL and port of the test's own."""
+    from exemplar.procs.isolation import IsolationError, isolate
 
-    ok, why = NetNamespace.available()
-    if not ok:
-        pytest.fail(f"no private network namespace here ({why}): these tests need two processes on LCM "
-                    "(run as root, or where unshare -n is allowed)", pytrace=False)
-    with NetNamespace() as n:
-        yield n
+    try:
+        iso = isolate(isolation_mode)
+    except IsolationError as e:
+        pytest.fail(f"no isolation for processes on LCM here: {e}", pytrace=False)
+    with iso:
+        yield iso

@@ -134,7 +134,7 @@ def test_vision_stopping_makes_the_firmware_hold(repo_root, tmp_path):
 
 def test_a_corrupt_plan_upload_is_never_armed(repo_root, tmp_path, ns):
     """The real firmware and simulator and lcm-logger; one byte of the plan flipped in flight."""
-    from exemplar.procs.netns import LCM_URL, lcm_tool
+    from exemplar.procs.netns import lcm_tool
     from exemplar.procs.process import stop_processes
 
     out = tmp_path / "corrupt"
@@ -145,15 +145,15 @@ def test_a_corrupt_plan_upload_is_never_armed(repo_root, tmp_path, ns):
     good = plan.read_bytes()
     bad = bytearray(good)
     bad[len(bad) // 2] ^= 0x10
-    logger = ns.popen([lcm_tool("lcm-logger"), "--lcm-url", LCM_URL, "-f", str(out / "run.lcm")],
+    logger = ns.popen([lcm_tool("lcm-logger"), "--lcm-url", ns.url, "-f", str(out / "run.lcm")],
                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    fw = FirmwareProcess(repo_root / "build/bin/exemplar-fw", ["--transport", "lcm", "--lcm-url", LCM_URL, "--lockstep",
+    fw = FirmwareProcess(repo_root / "build/bin/exemplar-fw", ["--transport", "lcm", "--lcm-url", ns.url, "--lockstep",
                                                               "--quiet"], ns=ns, log_dir=out)
     lc = ns.lcm()
     with ns.entered():
         link = FirmwareLink(lc)
     link.wait_alive(5)
-    sim = ns.popen([str(repo_root / "build/bin/exemplar-sim"), "--lcm-url", LCM_URL, "--plan", str(plan), "--lockstep",
+    sim = ns.popen([str(repo_root / "build/bin/exemplar-sim"), "--lcm-url", ns.url, "--plan", str(plan), "--lockstep",
                     "--brakes", "--duration-s", "1.0"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         link.wait_status(lambda s: s.joint_state_step >= 0, 5, "the first joint state")

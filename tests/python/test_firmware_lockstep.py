@@ -16,7 +16,6 @@ import pytest
 from exemplar.formats.fw_codes import Mode, State
 from exemplar.run.fw_upload import (CH_BOX_STATE, CH_JOINT_COMMAND, CH_JOINT_STATE, CH_TELEMETRY, FAULT_BITS,
                                 FirmwareLink, FirmwareProcess, FirmwareTimeout)
-from exemplar.procs.netns import LCM_URL
 from exemplar.formats.plan_table import read_plan
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -152,7 +151,7 @@ class Peer:
 
 
 def start(ns, plan_file, *args):
-    fw = FirmwareProcess(FW, ["--transport", "lcm", "--lcm-url", LCM_URL, "--lockstep", *args], ns=ns)
+    fw = FirmwareProcess(FW, ["--transport", "lcm", "--lcm-url", ns.url, "--lockstep", *args], ns=ns)
     lc = ns.lcm()
     link = FirmwareLink(lc)
     try:

@@ -10,7 +10,6 @@ import pytest
 
 from exemplar.formats.fw_codes import Mode, State
 from exemplar.run.fw_upload import CH_JOINT_COMMAND, CH_JOINT_STATE, CH_TELEMETRY, FAULT_BITS, FirmwareLink, FirmwareProcess
-from exemplar.procs.netns import LCM_URL
 from exemplar.formats.plan_table import read_plan
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -35,7 +34,7 @@ def pump(lc, seconds):
 def test_status_10hz_telemetry_100hz_and_timing(ns):
     from exemplar_lcm.exemplar import telemetry_t
 
-    fw = FirmwareProcess(FW, ["--transport", "lcm", "--lcm-url", LCM_URL], ns=ns)
+    fw = FirmwareProcess(FW, ["--transport", "lcm", "--lcm-url", ns.url], ns=ns)
     lc = ns.lcm()
     link = FirmwareLink(lc)
     tel, cmds = [], []
@@ -65,7 +64,7 @@ def test_stale_joint_state_faults_within_3_cycles(ns, plan_file):
 
     plan = read_plan(plan_file)
     J = plan.joint_count
-    fw = FirmwareProcess(FW, ["--transport", "lcm", "--lcm-url", LCM_URL, "--rate-hz", 50, "--plan", plan_file,
+    fw = FirmwareProcess(FW, ["--transport", "lcm", "--lcm-url", ns.url, "--rate-hz", 50, "--plan", plan_file,
                               "--approach-s", 0.2], ns=ns)
     lc = ns.lcm()
     link = FirmwareLink(lc)

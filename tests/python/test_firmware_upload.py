@@ -10,7 +10,6 @@ import pytest
 from exemplar.formats.fw_codes import State, Upload
 from exemplar.run.fw_upload import (ACK_COMPLETE, ACK_OK, ACK_REFUSED, CommandRefused, FirmwareLink, FirmwareProcess,
                                 PlanRefused, default_upload_id)
-from exemplar.procs.netns import LCM_URL
 from exemplar.formats.plan_table import Reason, read_plan
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -25,7 +24,7 @@ def plan_bytes(shipped_plan_file):
 
 
 def start(ns, *args):
-    fw = FirmwareProcess(FW, ["--transport", "lcm", "--lcm-url", LCM_URL, "--no-realtime", *args], ns=ns)
+    fw = FirmwareProcess(FW, ["--transport", "lcm", "--lcm-url", ns.url, "--no-realtime", *args], ns=ns)
     link = FirmwareLink(ns.lcm())
     try:
         link.wait_alive(5.0)

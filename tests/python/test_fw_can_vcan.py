@@ -153,12 +153,11 @@ def replay_over_lcm(ns, plan_file, r, rows, approach):
     """The same inputs, decoded as the CAN firmware decodes them, into exemplar-fw --transport lcm
     in lockstep, with ARM and START before the same cycles; returns the torques (N m) per step."""
     from exemplar.run.fw_upload import CH_BOX_STATE, CH_JOINT_COMMAND, CH_JOINT_STATE, FirmwareLink, FirmwareProcess
-    from exemplar.procs.netns import LCM_URL
     from exemplar_lcm.exemplar import box_state_t, joint_command_t, joint_state_t
     import select
     import time
 
-    fw = FirmwareProcess(FW, ["--transport", "lcm", "--lcm-url", LCM_URL, "--lockstep", "--approach-s", approach,
+    fw = FirmwareProcess(FW, ["--transport", "lcm", "--lcm-url", ns.url, "--lockstep", "--approach-s", approach,
                               "--plan", plan_file], ns=ns)
     lc = ns.lcm()
     link = FirmwareLink(lc)

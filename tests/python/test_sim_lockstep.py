@@ -10,9 +10,10 @@ the firmware's part in lockstep.
   stepping limp in real time at 1 kHz, and resumes lockstep when answers return;
 - real time: without --lockstep it steps at 1 kHz of wall clock.
 
-Each scenario runs in its own private network namespace (exemplar.procs.netns:
-loopback with a multicast route, LCM URL udpm://239.255.76.67:7667?ttl=0): the
-simulator is started inside it and the peer's LCM sockets are made inside it.
+Each scenario runs in its own isolation (exemplar.procs.isolation, pytest
+--isolation: a private network namespace, loopback with a multicast route, or an
+LCM URL and port of its own): the simulator is started inside it and the peer's
+LCM sockets are made inside it.
 The scenario functions return plain dicts; the tests assert on them.
 """
 import hashlib
@@ -28,7 +29,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 SIM = ROOT / "build" / "bin" / "exemplar-sim"
 PLANNER = ROOT / "build" / "bin" / "exemplar-plan"
 sys.path.insert(0, str(ROOT / "tools"))
-from exemplar.procs.netns import LCM_URL as URL, NetNamespace  # noqa: E402
+from exemplar.procs.isolation import isolate  # noqa: E402
 from exemplar.procs.process import stop_process  # noqa: E402
 
 # ----------------------------------------------------------------------------- the peer
@@ -65,7 +66,7 @@ class Peer:
         self.silent_from, self.silent_for, self.silent_until = silent_from, silent_for, None
         self.answer_until = answer_until
         with ns.entered():
-            self.lc = lcm.LCM(URL)
+            self.lc = lcm.LCM(ns.url)
             self.lc.subscribe("EXEMPLAR_JOINT_STATE", self.on_state)
             self.lc.subscribe("EXEMPLAR_SIM_TRUTH", self.on_truth)
             self.lc.subscribe("EXEMPLAR_BOX_STATE", lambda ch, data: self.boxes.append(data))
@@ -119,7 +120,7 @@ class Peer:
 
 def start_sim(ns, args, stderr_path):
     with open(stderr_path, "w") as err:
-        return ns.popen([SIM, "--lcm-url", URL, *args], stdout=subprocess.DEVNULL, stderr=err)
+        return ns.popen([SIM, "--lcm-url", ns.url, *args], stdout=subprocess.DEVNULL, stderr=err)
 
 
 def finish(sim, timeout=10):
@@ -212,9 +213,17 @@ def scenario_real_time(ns, args):
 SCENARIOS = {"lockstep": scenario_lockstep, "missing": scenario_missing, "real_time": scenario_real_time}
 
 
+ISOLATION = ["auto"]  # pytest --isolation (set by the autouse fixture below)
+
+
+@pytest.fixture(autouse=True)
+def _isolation(isolation_mode):
+    ISOLATION[0] = isolation_mode
+
+
 def run_in_netns(scenario, args):
-    """Runs SCENARIO in a fresh network namespace; returns its result dict."""
-    with NetNamespace() as ns:
+    """Runs SCENARIO in a fresh isolation (namespace or URL of its own); returns its result dict."""
+    with isolate(ISOLATION[0]) as ns:
         return SCENARIOS[scenario](ns, args)
 
 

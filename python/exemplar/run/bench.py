@@ -7,7 +7,13 @@
    (from the simulator's own count: steps and wall seconds over its whole run,
    which includes the vision wait, the approach and the settling), over
    --runs runs of the shipped demonstration onto box-30x52; the goal is 10
-   simulated seconds in under 2 s of wall time (5000 steps/s).
+   simulated seconds in under 2 s of wall time (5000 steps/s). The same rate
+   as a ratio of the simulator's own in-process lockstep rate (exemplar-bench-sim
+   --lockstep-only: the same loop against a peer in the same thread over memq://),
+   measured just before each closed-loop run, under the same load (goal >= 0.8,
+   issue 12). And campaign throughput: closed-loop trials per minute per core,
+   60 / (CPU s of one trial: user + sys of `python -m exemplar.run DEMO TARGET
+   --no-plots` and every process under it; goal >= 30).
 2. Real time: one run with the firmware on its 1 kHz timer (SCHED_FIFO when
    allowed) and the simulator in real time: the firmware's deadline misses and
    period error, and whether the task succeeded.
@@ -32,24 +38,49 @@ from exemplar.paths import ROOT
 
 
 def one_run(out: pathlib.Path, *extra) -> dict:
+    """One closed loop; its result.json, with "cpu_s": user + sys of the whole process tree."""
+    import resource
+
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     subprocess.run([sys.executable, "-m", "exemplar.run", str(ROOT / "data/demonstration.json"),
                         str(ROOT / "data/targets/box-30x52.json"), "--out", str(out), "--no-plots", *extra],
                        capture_output=True, text=True, timeout=300)
-    return json.loads((out / "result.json").read_text()) if (out / "result.json").exists() else {}
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    result = json.loads((out / "result.json").read_text()) if (out / "result.json").exists() else {}
+    result["cpu_s"] = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    return result
+
+
+def in_process_rate(steps: int = 3000) -> float:
+    """exemplar-bench-sim --lockstep-only: the simulator's own lockstep rate, steps per wall s."""
+    from exemplar.paths import BIN
+
+    r = subprocess.run([str(BIN / "exemplar-bench-sim"), "--lockstep-only", "--steps", str(steps)],
+                       capture_output=True, text=True, timeout=120)
+    words = r.stdout.split()
+    return float(words[words.index("steps_per_wall_s") + 1]) if "steps_per_wall_s" in words else float("nan")
+
+
+def median(xs) -> float:
+    xs = sorted(xs)
+    return xs[len(xs) // 2] if len(xs) % 2 else 0.5 * (xs[len(xs) // 2 - 1] + xs[len(xs) // 2])
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m exemplar.run.bench", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m exemplar.run.bench", allow_abbrev=False, description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=int, default=3, help="lockstep runs over LCM")
+    ap.add_argument("--no-realtime", dest="realtime", action="store_false", help="leave out the real-time run (2.)")
     ap.add_argument("--can", action="store_true", help="the closed loop over CAN instead (tests/vcan/run.sh)")
     ap.add_argument("--target", default=str(ROOT / "data" / "targets" / "box-example.json"), help="--can: the target")
     args = ap.parse_args(argv)
     if args.can:
         return bench_can(args.target)
     with tempfile.TemporaryDirectory() as tmp:
-        rates = []
+        rates, inproc, cpus = [], [], []
         for i in range(args.runs):
+            inproc.append(in_process_rate())
             result = one_run(pathlib.Path(tmp) / f"lockstep-{i}")
+            cpus.append(result["cpu_s"])
             sim = result.get("timing", {}).get("sim")
             if not sim:
                 print(f"closed loop (lockstep): run {i} did not report its steps; {result.get('success')}")
@@ -58,11 +89,23 @@ def main(argv=None) -> int:
             rates.append(steps / wall_s)
             print(f"closed loop (lockstep) run {i}: {steps} steps = {sim_s:.2f} s simulated in {wall_s:.2f} s wall: "
                   f"{wall_s / sim_s:.3f} s wall per simulated s ({steps / wall_s:.0f} steps/s); "
-                  f"task {'succeeded' if result.get('success') else 'FAILED'}")
+                  f"simulator alone in-process {inproc[-1]:.0f} steps/s: ratio {steps / wall_s / inproc[-1]:.2f}; "
+                  f"CPU {result['cpu_s']:.2f} s; task {'succeeded' if result.get('success') else 'FAILED'}")
         if rates:
             best, worst = max(rates), min(rates)
             print(f"closed loop (lockstep): 10 simulated s take {10000 / best:.2f} s wall at best, {10000 / worst:.2f} s "
                   f"at worst over {len(rates)} runs (goal < 2 s: {'met' if 10000 / best < 2 else 'NOT met'})")
+            ratio = median(rates) / median(inproc)
+            print(f"closed loop (lockstep): {median(rates):.0f} steps/s = {ratio:.2f} of the simulator's own in-process "
+                  f"lockstep rate ({median(inproc):.0f} steps/s), medians over {len(rates)} runs "
+                  f"(goal >= 0.8: {'met' if ratio >= 0.8 else 'NOT met'})")
+        if cpus:
+            cpu = median(cpus)
+            print(f"campaign throughput: {cpu:.2f} CPU s per closed-loop trial (user + sys of the process tree, median "
+                  f"of {len(cpus)}) = {60 / cpu:.1f} trials per minute per core (goal >= 30: "
+                  f"{'met' if 60 / cpu >= 30 else 'NOT met'})")
+        if not args.realtime:
+            return 0
         # 10 stale cycles allowed, as in tests/python/test_closed_loop.py (host stalls of 2-5 ms)
         result = one_run(pathlib.Path(tmp) / "realtime", "--realtime", "--fw-arg=--joint-stale-cycles", "--fw-arg=10")
         t = result.get("timing", {})

@@ -4,8 +4,9 @@
 
 The sequence (exemplar.run.sequence) plans, starts the firmware and the
 simulator, perceives the box, uploads the plan, ARMs, STARTs, waits for DONE
-and judges the run from the simulator's truth; over LCM (default: the parts in
-a private network namespace, LCM multicast on loopback, lcm-logger; the
+and judges the run from the simulator's truth; over LCM (default: the parts isolated
+from other runs, --isolation: a private network namespace where available,
+else an LCM URL and port of the run's own; lcm-logger; the
 firmware in lockstep, or on its own 1 kHz timer with --realtime) or over
 SocketCAN (--transport can: five CAN FD buses, inside tests/vcan/run.sh).
 
@@ -39,6 +40,10 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--transport", choices=("lcm", "can"), default="lcm",
                     help="the firmware's link to the drives, vision and host: LCM, or SocketCAN (vcan0..4; "
                          "run it inside tests/vcan/run.sh where the kernel has no CAN)")
+    ap.add_argument("--isolation", choices=("auto", "netns", "url"), default="auto",
+                    help="how this run's LCM traffic is kept from other runs' (LCM only): netns, a private network "
+                         "namespace (needs root); url, an LCM URL and multicast port of its own, ttl=0 (any user); "
+                         "auto, netns where available, else url (docs/isolation.md)")
     ap.add_argument("--lockstep-timeout-s", type=float, default=2.0,
                     help="s either side waits for the other in lockstep before stepping on its own (and faulting)")
     ap.add_argument("--no-plots", dest="plots", action="store_false",

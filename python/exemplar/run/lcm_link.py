@@ -1,5 +1,6 @@
-"""The closed loop's LCM bridge (exemplar.run.link): inside a private network
-namespace (LCM multicast on loopback only, exemplar.procs.netns), lcm-logger
+"""The closed loop's LCM bridge (exemplar.run.link): isolated from every other
+run (exemplar.procs.isolation, --isolation: a private network namespace where
+available, else an LCM URL and port of the run's own, ttl=0), lcm-logger
 records every channel into OUT/run.lcm; exemplar-fw (lockstep, or its own 1 kHz
 timer with --realtime) gets the plan over LCM chunks (exemplar.run.fw_upload);
 exemplar-sim starts at the plan's first posture; this process is the host on
@@ -10,13 +11,15 @@ Outputs: OUT/run.lcm, OUT/sim.log (the simulator's stderr), OUT/exemplar-fw-*.lo
 """
 from __future__ import annotations
 
+import os
 import subprocess
 
 from exemplar.paths import BIN
 from exemplar.procs.process import stop_processes, wait_quiet
-from exemplar.run.link import Link, Refused, RunError
+from exemplar.run.link import Link, Refused, RunError, log
 
 CH_SIM_TIMING = "EXEMPLAR_SIM_TIMING"
+HOST_CHANNELS = ("EXEMPLAR_FW_STATUS", "EXEMPLAR_PLAN_ACK", "EXEMPLAR_BOX_STATE", CH_SIM_TIMING)
 
 
 class LcmLink(Link):
@@ -28,17 +31,34 @@ class LcmLink(Link):
 
     def __init__(self, args, out, wall0=None):
         super().__init__(args, out, wall0)
+        self.isolation_kind = None
         self.ns = self.fw = self.fw_link = self.observer = self.logger = self.sim = None
         self.sim_timing = None
 
     # -- the parts ----------------------------------------------------------------
+    def check(self) -> None:
+        """Which isolation this run gets (before planning: no plan is made for a run that cannot start)."""
+        from exemplar.procs.isolation import IsolationError, choose
+
+        try:
+            self.isolation_kind, _ = choose(getattr(self.args, "isolation", "auto"))
+        except IsolationError as e:
+            raise RunError(2, str(e))
+
     def start(self, first_posture) -> None:
-        from exemplar.procs.netns import LCM_URL, NetNamespace, lcm_tool
+        from exemplar.procs.isolation import IsolationError, isolate
+        from exemplar.procs.lcm_filter import only_channels
+        from exemplar.procs.netns import lcm_tool
         from exemplar.run.fw_upload import FirmwareLink, FirmwareProcess
         from exemplar.run.perceive import BoxObserver
 
         args, out = self.args, self.out
-        self.ns = ns = NetNamespace()
+        try:
+            self.ns = ns = isolate(self.isolation_kind or getattr(args, "isolation", "auto"))
+        except IsolationError as e:
+            raise RunError(2, str(e))
+        LCM_URL = ns.url
+        log(f"{ns.describe()}")
         self.log_path = out / "run.lcm"
         self.logger = ns.popen([lcm_tool("lcm-logger"), "--lcm-url", LCM_URL, "-f", str(self.log_path)],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -52,6 +72,9 @@ class LcmLink(Link):
             self.fw_link = FirmwareLink(lc)
             self.observer = BoxObserver(lc)
             lc.subscribe(CH_SIM_TIMING, self._on_sim_timing)
+        if os.environ.get("EXEMPLAR_HOST_FILTER", "1") != "0":
+            # COST_BREAKDOWN (see below): the host hears only what it waits for.
+            only_channels(lc, LCM_URL, HOST_CHANNELS)
         self.box_samples = self.observer.samples
         self.fw_link.wait_alive(timeout=5)
         sim_args = [str(BIN / "exemplar-sim"), "--lcm-url", LCM_URL, "--plan", str(first_posture),
