@@ -32,7 +32,7 @@ add_library(exemplar_fw_port STATIC
   port/linux/can_bus.c port/linux/can_transport.c port/linux/can_rx.c port/linux/can_steps.c
   port/linux/can_drives.c port/linux/can_upload.c port/linux/can_tx.c port/linux/can_stats.c)
 target_include_directories(exemplar_fw_port PUBLIC port/linux)
-target_link_libraries(exemplar_fw_port PUBLIC exemplar_fw_core exemplar_lcmtypes_c exemplar_can_c m)
+target_link_libraries(exemplar_fw_port PUBLIC exemplar_fw_core exemplar_lcmtypes_c exemplar_can_c exemplar_lcm_filter m)
 target_compile_options(exemplar_fw_port PRIVATE ${EXEMPLAR_FW_C_FLAGS})
 target_compile_definitions(exemplar_fw_port PUBLIC _POSIX_C_SOURCE=200809L
   PRIVATE EXEMPLAR_FW_DEFAULT_URDF="${CMAKE_SOURCE_DIR}/data/robot/humanoid.urdf" EXEMPLAR_FW_ROBOT_JOINTS=17)

@@ -16,7 +16,7 @@ add_library(exemplar_sim STATIC ${EXEMPLAR_SIM_SOURCES})
 target_include_directories(exemplar_sim PUBLIC src)
 # exemplar_common only (robot description, scene, target, plan table): no KDL,
 # NLopt or Qhull in the simulator (tests/sim: sim.links_common_only).
-target_link_libraries(exemplar_sim PUBLIC exemplar_common exemplar_lcmtypes_cpp exemplar_can_c PkgConfig::ODE
+target_link_libraries(exemplar_sim PUBLIC exemplar_common exemplar_lcmtypes_cpp exemplar_can_c exemplar_lcm_filter PkgConfig::ODE
   Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_options(exemplar_sim PRIVATE -Wall -Wextra -Wpedantic -Werror)
 

@@ -1,9 +1,13 @@
 // LcmTransport: publish, poll and decode.
 #include "lcm_transport.hpp"
 
+#include "lcm_channel_filter.h"
+
 #include <poll.h>
 #include <time.h>
 
+#include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 
 namespace exemplar::sim {
@@ -11,6 +15,14 @@ namespace exemplar::sim {
 LcmTransport::LcmTransport(const std::string& url) : lcm_(url) {
   if (!lcm_.good()) throw std::runtime_error("cannot open LCM on '" + (url.empty() ? std::string("(default)") : url) + "'");
   lcm_.subscribe(channel::kJointCommand, &LcmTransport::on_command, this);
+  // Only joint_command_t reaches this process (lcm_channel_filter.h): without the filter each
+  // step also woke it for its own joint state and truth looped back and the firmware's
+  // telemetry and status. EXEMPLAR_LCM_FILTER=0 leaves it off (for A/B timing).
+  const char* off = std::getenv("EXEMPLAR_LCM_FILTER");
+  const char* const wanted[] = {channel::kJointCommand};
+  (void)lcm_.getFileno();  // the receive socket exists from here
+  if (!(off && std::strcmp(off, "0") == 0) && lcm_channel_filter_attach(wanted, 1) < 0)
+    throw std::runtime_error("cannot attach the LCM channel filter on '" + url + "'");
 }
 
 void LcmTransport::on_command(const lcm::ReceiveBuffer* rbuf, const std::string&) {

@@ -4,7 +4,10 @@
 
 #include <lcm/lcm.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+
+#include "lcm_channel_filter.h"
 
 #include "exemplar_box_state_t.h"
 #include "exemplar_fw_command_t.h"
@@ -188,6 +191,17 @@ void lcm_transport_subscribe(void)
     exemplar_box_state_t_subscribe(g_lcm, "EXEMPLAR_BOX_STATE", on_box_state, NULL);
     exemplar_fw_command_t_subscribe(g_lcm, "EXEMPLAR_FW_COMMAND", on_command, NULL);
     exemplar_plan_chunk_t_subscribe(g_lcm, "EXEMPLAR_PLAN_CHUNK", on_chunk, NULL);
+    /* Only these four reach this process (lcm_channel_filter.h): without the filter every
+     * step also woke it for the simulator's sim_truth_t and its own joint_command_t, status
+     * and telemetry looped back. EXEMPLAR_LCM_FILTER=0 leaves it off (for A/B timing). */
+    {
+        static const char *const wanted[] = {"EXEMPLAR_JOINT_STATE", "EXEMPLAR_BOX_STATE", "EXEMPLAR_FW_COMMAND",
+                                             "EXEMPLAR_PLAN_CHUNK"};
+        const char *off = getenv("EXEMPLAR_LCM_FILTER");
+        (void)lcm_get_fileno(g_lcm); /* the receive socket exists from here */
+        if (!(off && strcmp(off, "0") == 0) && lcm_channel_filter_attach(wanted, 4) < 0)
+            fprintf(stderr, "exemplar-fw: could not filter LCM channels (receiving all of them)\n");
+    }
 }
 
 void lcm_transport_close(void)
