@@ -105,7 +105,8 @@ def _unprivileged_python(tmp: pathlib.Path) -> list[str]:
 
 def test_closed_loop_runs_unprivileged_two_at_once_on_their_own_urls():
     """Two closed loops in parallel as an ordinary user (isolation auto: no namespace can be made, so
-    each gets an LCM URL of its own): both succeed, on distinct URLs, each log holding one run only."""
+    each gets an LCM URL of its own): both succeed, on distinct URLs, each log holding one run only (one of them
+    recorded by lcm-logger, the other by the simulator itself, --record truth)."""
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="exemplar-unprivileged-"))
     try:
         python = _unprivileged_python(tmp)
@@ -119,9 +120,9 @@ def test_closed_loop_runs_unprivileged_two_at_once_on_their_own_urls():
         env["HOME"] = str(tmp)
         runs = [subprocess.Popen([*drop, *python, "-m", "exemplar.run", str(ROOT / "data/demonstration.json"),
                                   str(ROOT / "data/targets/box-30x52.json"), "--no-plots", "--isolation", "auto",
-                                  "--out", str(tmp / name)], cwd=str(tmp), env=env, stdout=subprocess.PIPE,
+                                  "--out", str(tmp / name), *extra], cwd=str(tmp), env=env, stdout=subprocess.PIPE,
                                  stderr=subprocess.STDOUT, text=True)
-                for name in ("a", "b")]
+                for name, extra in (("a", []), ("b", ["--record", "truth"]))]  # b: no logger, the simulator's own log
         outs = [r.communicate(timeout=240)[0] for r in runs]
         urls = []
         for name, r, out in zip("ab", runs, outs):

@@ -13,7 +13,8 @@
    measured just before each closed-loop run, under the same load (goal >= 0.8,
    issue 12). And campaign throughput: closed-loop trials per minute per core,
    60 / (CPU s of one trial: user + sys of `python -m exemplar.run DEMO TARGET
-   --no-plots` and every process under it; goal >= 30).
+   --no-plots` and every process under it; goal >= 30), as it is and with
+   `--record truth` (no lcm-logger: what a campaign's runs should pass).
 2. Real time: one run with the firmware on its 1 kHz timer (SCHED_FIFO when
    allowed) and the simulator in real time: the firmware's deadline misses and
    period error, and whether the task succeeded.
@@ -99,11 +100,17 @@ def main(argv=None) -> int:
             print(f"closed loop (lockstep): {median(rates):.0f} steps/s = {ratio:.2f} of the simulator's own in-process "
                   f"lockstep rate ({median(inproc):.0f} steps/s), medians over {len(rates)} runs "
                   f"(goal >= 0.8: {'met' if ratio >= 0.8 else 'NOT met'})")
-        if cpus:
-            cpu = median(cpus)
-            print(f"campaign throughput: {cpu:.2f} CPU s per closed-loop trial (user + sys of the process tree, median "
-                  f"of {len(cpus)}) = {60 / cpu:.1f} trials per minute per core (goal >= 30: "
-                  f"{'met' if 60 / cpu >= 30 else 'NOT met'})")
+        lean = []
+        for i in range(args.runs):
+            r = one_run(pathlib.Path(tmp) / f"truth-only-{i}", "--record", "truth")
+            if r.get("success"):
+                lean.append(r["cpu_s"])
+        for what, xs in (("--no-plots", cpus), ("--no-plots --record truth", lean)):
+            if xs:
+                cpu = median(xs)
+                print(f"campaign throughput ({what}): {cpu:.2f} CPU s per closed-loop trial (user + sys of the process "
+                      f"tree, median of {len(xs)}) = {60 / cpu:.1f} trials per minute per core (goal >= 30: "
+                      f"{'met' if 60 / cpu >= 30 else 'NOT met'})")
         if not args.realtime:
             return 0
         # 10 stale cycles allowed, as in tests/python/test_closed_loop.py (host stalls of 2-5 ms)

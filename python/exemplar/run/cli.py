@@ -44,6 +44,10 @@ def parser() -> argparse.ArgumentParser:
                     help="how this run's LCM traffic is kept from other runs' (LCM only): netns, a private network "
                          "namespace (needs root); url, an LCM URL and multicast port of its own, ttl=0 (any user); "
                          "auto, netns where available, else url (docs/isolation.md)")
+    ap.add_argument("--record", choices=("all", "truth"), default="all",
+                    help="LCM only: all, lcm-logger records every channel into OUT/run.lcm (replay with lcm-logplayer); "
+                         "truth, the simulator writes only its sim_truth_t there and this process keeps the firmware's "
+                         "statuses: no logger reading every packet (for batches of trials; about 0.7 CPU s less a trial)")
     ap.add_argument("--lockstep-timeout-s", type=float, default=2.0,
                     help="s either side waits for the other in lockstep before stepping on its own (and faulting)")
     ap.add_argument("--no-plots", dest="plots", action="store_false",

@@ -112,6 +112,7 @@ class FirmwareLink:
         self.lc = lc
         self.status = None
         self.statuses = 0
+        self.history: list = []  # every fw_status_t received, in order
         self.acks: list = []
         self._sequence = random.randrange(1, 1 << 30)  # distinct from other links' sequences
         self._fw_status_t, self._plan_ack_t = fw_status_t, plan_ack_t
@@ -122,6 +123,7 @@ class FirmwareLink:
     def _on_status(self, channel, data):
         self.status = self._fw_status_t.decode(data)
         self.statuses += 1
+        self.history.append(self.status)
 
     def _on_ack(self, channel, data):
         self.acks.append(self._plan_ack_t.decode(data))

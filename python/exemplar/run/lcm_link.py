@@ -60,8 +60,10 @@ class LcmLink(Link):
         LCM_URL = ns.url
         log(f"{ns.describe()}")
         self.log_path = out / "run.lcm"
-        self.logger = ns.popen([lcm_tool("lcm-logger"), "--lcm-url", LCM_URL, "-f", str(self.log_path)],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        self.record_truth_only = getattr(args, "record", "all") == "truth"
+        if not self.record_truth_only:
+            self.logger = ns.popen([lcm_tool("lcm-logger"), "--lcm-url", LCM_URL, "-f", str(self.log_path)],
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         # Lockstep waits long for the other side: a 100 ms stall of a process on
         # this shared machine made the simulator go limp mid-tumble in a trial.
         fw_args = ["--transport", "lcm", "--lcm-url", LCM_URL, "--quiet"] + \
@@ -81,6 +83,8 @@ class LcmLink(Link):
                     "--target", str(args.target), "--brakes"] + \
             (["--fifo"] if args.realtime else
              ["--lockstep", "--command-timeout-s", str(args.lockstep_timeout_s)])
+        if self.record_truth_only:  # the simulator writes OUT/run.lcm itself (sim_truth_t only)
+            sim_args += ["--log-truth", str(self.log_path)]
         if args.scenario:
             sim_args += ["--scenario", str(args.scenario)]
         sim_args += list(args.sim_arg or ())
@@ -152,4 +156,6 @@ class LcmLink(Link):
         from exemplar.run.judge import read_log
 
         truth, statuses, logged_timing = read_log(self.out / "run.lcm")
+        if getattr(self, "record_truth_only", False):
+            statuses = list(self.fw_link.history)
         return truth, statuses, self.sim_timing or logged_timing
