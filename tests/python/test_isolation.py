@@ -147,3 +147,26 @@ def test_closed_loop_runs_unprivileged_two_at_once_on_their_own_urls():
         assert urls[0] != urls[1]
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def test_the_host_filter_passes_only_the_channels_asked_for():
+    """exemplar.procs.lcm_filter (the host's kernel-side filter; exemplar-fw and exemplar-sim use
+    the same program in C, lcmtypes/filter): the others never reach the process."""
+    import select
+
+    from exemplar.procs.lcm_filter import only_channels
+
+    with isolate("url") as iso:
+        rx, tx, got = iso.lcm(), iso.lcm(), []
+        names = ("EXEMPLAR_FW_STATUS", "EXEMPLAR_FW_STATUSX", "EXEMPLAR_JOINT_STATE", "EXEMPLAR_SIM_TIMING", "A", "AB")
+        for c in names:
+            rx.subscribe(c, lambda ch, data: got.append(ch))
+        # every receive socket of this process on that URL gets it (here rx's and tx's)
+        assert only_channels(rx, iso.url, ["EXEMPLAR_FW_STATUS", "EXEMPLAR_SIM_TIMING", "A"]) == 2
+        for c in names:
+            tx.publish(c, b"x" * 40)
+        end = time.monotonic() + 0.5
+        while time.monotonic() < end:
+            if select.select([rx.fileno()], [], [], 0.05)[0]:
+                rx.handle()
+        assert sorted(got) == ["A", "EXEMPLAR_FW_STATUS", "EXEMPLAR_SIM_TIMING"]

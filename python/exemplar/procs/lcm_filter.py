@@ -92,7 +92,8 @@ def receive_socket_fds(url: str) -> list[int]:
 
 
 def only_channels(lc, url: str, channels) -> int:
-    """Attach the filter to lc's receive socket(s) on url; how many sockets got it (0: none found,
+    """Attach the filter to every LCM receive socket of this process on url (lc's among them); how
+    many got it (0: none found,
     the process then simply receives everything, as before)."""
     lc.fileno()  # the receive side exists
     ins = program(channels)

@@ -100,11 +100,17 @@ def main(argv=None) -> int:
             print(f"closed loop (lockstep): {median(rates):.0f} steps/s = {ratio:.2f} of the simulator's own in-process "
                   f"lockstep rate ({median(inproc):.0f} steps/s), medians over {len(rates)} runs "
                   f"(goal >= 0.8: {'met' if ratio >= 0.8 else 'NOT met'})")
-        lean = []
+        lean, lean_ratios = [], []
         for i in range(args.runs):
+            alone = in_process_rate()
             r = one_run(pathlib.Path(tmp) / f"truth-only-{i}", "--record", "truth")
-            if r.get("success"):
+            sim = r.get("timing", {}).get("sim")
+            if r.get("success") and sim:
                 lean.append(r["cpu_s"])
+                lean_ratios.append(sim["steps"] / sim["wall_s"] / alone)
+        if lean_ratios:
+            print(f"closed loop (lockstep, --record truth: no lcm-logger): {median(lean_ratios):.2f} of the simulator's own "
+                  f"in-process lockstep rate, median over {len(lean_ratios)} runs")
         for what, xs in (("--no-plots", cpus), ("--no-plots --record truth", lean)):
             if xs:
                 cpu = median(xs)

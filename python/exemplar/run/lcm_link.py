@@ -19,6 +19,26 @@ from exemplar.procs.process import stop_processes, wait_quiet
 from exemplar.run.link import Link, Refused, RunError, log
 
 CH_SIM_TIMING = "EXEMPLAR_SIM_TIMING"
+
+# COST_BREAKDOWN (issue 12 item 7), shipped demonstration onto box-30x52, lockstep; CPU s of
+# each process of one trial (`python -m exemplar.run DEMO TARGET --no-plots`, utime+stime from
+# /proc/PID/stat), 3-4 runs each on this 2-core machine under a load of about 10; ranges:
+#                     exemplar-sim  host python  lcm-logger  exemplar-fw  exemplar-plan   total
+#   every process hears every packet (before)
+#                       1.46-2.21    1.19-1.88   0.61-0.88   0.41-0.69    0.43-0.62    4.3-6.4
+#   kernel channel filters (host: lcm_filter; fw, sim: lcm_channel_filter.h)
+#                       1.29-1.70    0.94-1.19   0.61-1.00   0.35-0.53    0.45-0.56    3.9-5.1
+#   and --record truth (no lcm-logger; the simulator writes run.lcm)
+#                       1.23         0.93        -           0.31         0.33         3.0
+# About 4 LCM messages go out per simulated ms (joint state, truth, joint command; telemetry
+# at 100 Hz, vision at 60 Hz) and each reached all four processes: a wake of LCM's receive
+# thread, its notify pipe and the caller's poll() per message, about 16 wakes a step for 2
+# wanted ones. `make bench` (python -m exemplar.run.bench --runs 3), same call, same load:
+# filters off 1477 steps/s = 0.50 of the simulator's in-process lockstep rate, 4.90 CPU s a
+# trial; filters on 1864 steps/s = 0.77, 3.91 CPU s. What is left is the physics (about 1.1
+# CPU s for 6000-7000 steps, of which the limp steps while the host perceives and plans,
+# and the 1.2 s of settling), the host's Python (0.4 s of imports, reading the log, judging)
+# and the planner (two plans).
 HOST_CHANNELS = ("EXEMPLAR_FW_STATUS", "EXEMPLAR_PLAN_ACK", "EXEMPLAR_BOX_STATE", CH_SIM_TIMING)
 
 
@@ -75,7 +95,7 @@ class LcmLink(Link):
             self.observer = BoxObserver(lc)
             lc.subscribe(CH_SIM_TIMING, self._on_sim_timing)
         if os.environ.get("EXEMPLAR_HOST_FILTER", "1") != "0":
-            # COST_BREAKDOWN (see below): the host hears only what it waits for.
+            # COST_BREAKDOWN (above): the host hears only what it waits for.
             only_channels(lc, LCM_URL, HOST_CHANNELS)
         self.box_samples = self.observer.samples
         self.fw_link.wait_alive(timeout=5)
