@@ -30,19 +30,51 @@ def loop_timing(statuses) -> dict:
             "period_mean_us_median": float(np.median(means))}
 
 
+# sim_truth_t as LCM encodes it (big-endian, fixed size: lcmtypes/sim_truth_t.lcm), so that a
+# run's ~7000 truth messages decode in one numpy call: decoding them one by one in Python was
+# the host's largest cost after its imports (about 0.5 CPU s a trial; issue 12 item 7).
+TRUTH_DTYPE = [("fingerprint", ">i8"), ("utime", ">i8"), ("step", ">i8"), ("box_position", ">f8", 3),
+               ("box_quaternion", ">f8", 4), ("box_linear_velocity", ">f8", 3), ("box_angular_velocity", ">f8", 3),
+               ("box_theta", ">f4"), ("hand_in_contact", "i1", 2), ("hand_force", ">f4", 6), ("hand_point", ">f4", 6),
+               ("num_joints", "i1"), ("joint_position", ">f4", 24), ("joint_torque", ">f4", 24), ("box_pivot", ">f8", 3),
+               ("hand_center", ">f4", 6), ("joint_velocity", ">f4", 24), ("table_contacts", ">i2"),
+               ("robot_contacts", ">i2"), ("push_active", "i1"), ("box_depth", ">f4"), ("box_num_vertices", "i1"),
+               ("box_vertices", ">f4", (16, 2))]
+
+
+def decode_truth(payloads: list):
+    """The sim_truth_t payloads as a numpy record array (fields by the message's names), or the
+    decoded messages one by one if the layout does not match (a changed .lcm)."""
+    from exemplar_lcm.exemplar import sim_truth_t
+
+    dt = np.dtype(TRUTH_DTYPE)
+    fp = sim_truth_t._get_packed_fingerprint()
+    if payloads and all(len(d) == dt.itemsize for d in payloads) and payloads[0][:8] == fp:
+        arr = np.frombuffer(b"".join(payloads), dtype=dt).view(np.recarray)
+        ref = sim_truth_t.decode(payloads[0])
+        if (arr[0].utime == ref.utime and arr[0].box_theta == np.float32(ref.box_theta)
+                and list(arr[0].joint_velocity) == [np.float32(v) for v in ref.joint_velocity]):
+            return arr
+    return [sim_truth_t.decode(d) for d in payloads]
+
+
 def read_log(path: pathlib.Path):
     import lcm
-    from exemplar_lcm.exemplar import fw_status_t, sim_timing_t, sim_truth_t
+    from exemplar_lcm.exemplar import fw_status_t, sim_timing_t
 
-    truth, status, timing = [], [], None
+    payloads, status, timing = [], [], None
     for ev in lcm.EventLog(str(path), "r"):
         if ev.channel == "EXEMPLAR_SIM_TRUTH":
-            truth.append(sim_truth_t.decode(ev.data))
+            payloads.append(ev.data)
         elif ev.channel == "EXEMPLAR_FW_STATUS":
             status.append(fw_status_t.decode(ev.data))
         elif ev.channel == "EXEMPLAR_SIM_TIMING":
             timing = sim_timing_t.decode(ev.data)
-    truth.sort(key=lambda m: m.utime)
+    truth = decode_truth(payloads)
+    if isinstance(truth, np.ndarray):
+        truth = truth[np.argsort(truth.utime, kind="stable")]
+    else:
+        truth.sort(key=lambda m: m.utime)
     return truth, status, timing
 
 

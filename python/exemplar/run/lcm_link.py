@@ -30,6 +30,8 @@ CH_SIM_TIMING = "EXEMPLAR_SIM_TIMING"
 #                       1.29-1.70    0.94-1.19   0.61-1.00   0.35-0.53    0.45-0.56    3.9-5.1
 #   and --record truth (no lcm-logger; the simulator writes run.lcm)
 #                       1.23         0.93        -           0.31         0.33         3.0
+#   and the truth decoded by numpy (judge.read_log: 0.49 -> 0.03 CPU s)
+#                       1.41-1.43    0.54-0.66   -           0.38-0.41    0.47-0.48    3.0
 # About 4 LCM messages go out per simulated ms (joint state, truth, joint command; telemetry
 # at 100 Hz, vision at 60 Hz) and each reached all four processes: a wake of LCM's receive
 # thread, its notify pipe and the caller's poll() per message, about 16 wakes a step for 2

@@ -71,7 +71,14 @@ def truth_arrays(msgs) -> dict:
     n = len(msgs)
     if n == 0:
         raise ValueError("no sim_truth_t messages in the log")
-    nj = msgs[0].num_joints
+    nj = int(msgs[0].num_joints)
+    if isinstance(msgs, np.ndarray):  # judge.read_log's record array: the same numbers, at once
+        return {"t": msgs.utime.astype(float) * 1e-6, "theta": msgs.box_theta.astype(float),
+                "omega": msgs.box_angular_velocity.astype(float), "box_pos": msgs.box_position.astype(float),
+                "box_quat": msgs.box_quaternion.astype(float), "in_contact": msgs.hand_in_contact.astype(bool),
+                "hand_force": msgs.hand_force.astype(float).reshape(n, 2, 3),
+                "hand_point": msgs.hand_point.astype(float).reshape(n, 2, 3),
+                "joint_torque": msgs.joint_torque[:, :nj].astype(float)}
     return {
         "t": np.array([m.utime for m in msgs], float) * 1e-6,
         "theta": np.array([m.box_theta for m in msgs], float),
