@@ -1,0 +1,4 @@
+"""`python -m exemplar.campaign`: the campaign runner's entry point (cli.py)."""
+from exemplar.campaign.cli import main
+
+raise SystemExit(main())
