@@ -42,7 +42,7 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--out", default=str(ROOT / "out" / "campaign"), help="output folder (resumed if it holds runs)")
     ap.add_argument("--jobs", type=int, default=2, help="runs at once, a count (with --ray and no address: the local instance's CPUs)")
     ap.add_argument("--ray", action="store_true", help="run on Ray (a local instance unless --ray-address)")
-    ap.add_argument("--ray-address", help="a Ray cluster's address (implies --ray), e.g. ray://head:10001 or auto")
+    ap.add_argument("--ray-address", help="a running Ray cluster to use (implies --ray): auto, or HEAD:6379 (docs/campaign.md)")
     ap.add_argument("--timeout-s", type=float, default=300.0, help="s per run before its processes are killed")
     ap.add_argument("--isolation", choices=("auto", "netns", "url"),
                     help="passed to exemplar.run when it has that flag (else an error); default: exemplar.run's own")
@@ -202,6 +202,7 @@ def main(argv=None) -> int:
     t0 = time.monotonic()
     pool = None
     interrupted = False
+    runner.interrupt_on_sigterm()
     try:
         if specs:
             if backend == "ray":

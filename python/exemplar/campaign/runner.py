@@ -25,6 +25,15 @@ VERDICTS = ("success", "refused", "failed", "error")
 KILL_GRACE_S = 10.0
 
 
+def interrupt_on_sigterm() -> None:
+    """SIGTERM as Ctrl-C (KeyboardInterrupt), in the driver and in each worker: run_one then kills its
+    run's process group (which has its own session, so no signal to ours reaches it) before it exits."""
+    def handler(signum, frame):
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    signal.signal(signal.SIGTERM, handler)
+
+
 def run_command(spec: dict) -> list[str]:
     run, d = spec["run"], pathlib.Path(spec["run"]["dir"])
     return [sys.executable, "-m", "exemplar.run", str(run["demo"]), str(d / "target.json"),
@@ -143,7 +152,8 @@ class ProcessPool:
 
     def __init__(self, jobs: int):
         self.jobs = jobs
-        self.pool = cf.ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
+        self.pool = cf.ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
+                                           initializer=interrupt_on_sigterm)
 
     def run(self, specs):
         """(spec, record or the exception) as each finishes."""
