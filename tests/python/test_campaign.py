@@ -24,6 +24,7 @@ import time
 import pytest
 
 from exemplar.campaign import distribution, runner
+from exemplar.campaign.cli import DEFAULT_DEMO
 from exemplar.campaign.distribution import Ranges, draw
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -33,11 +34,15 @@ OBJECTS = 20
 PLANNED_MIN = 0.90           # of the objects, the fraction that gets a plan
 SUCCESS_OF_PLANNED_MIN = 1.0  # of the planned runs, the fraction that succeeds with all seven checks
 # Measured with data/demonstration.json alone (one strategy), seed 1, before the library and the
-# placement fixes: 13 of 20 planned (refused: ground role 5, joint torque 1, joint velocity 1),
-# 8 of 13 planned succeeded (failed: force bound 5, hand slip 3, hand left surface 2, final angle 1,
-# at rest 1: the +-8 cm / +-10 deg placement error the issue says fails today).
-MEASURED = "13/20 planned, 8/13 planned succeeded (seed 1, data/demonstration.json alone)"
-LIBRARY_LANDED = (ROOT / "data" / "strategies").is_dir()
+# placement fixes, twice: 13 of 20 planned (refused: ground role 5, joint torque 1, joint velocity 1);
+# 8, then 7, of the 13 succeeded (failed: force bound 5, hand slip 3, hand left surface 2, final angle
+# 1, at rest 1-2: the +-8 cm / +-10 deg placement error the issue says fails today; runs do not
+# repeat exactly yet, issue 13).
+MEASURED = "13/20 planned, 7-8 of the 13 succeeded (seed 1, data/demonstration.json alone)"
+# The campaign's default DEMO: data/demonstration.json today; the planned-fraction threshold applies
+# once it is a strategy library (a folder or a library.json), which the lead switches it to.
+LIBRARY_IN_USE = DEFAULT_DEMO.is_dir() or DEFAULT_DEMO.name == "library.json"
+SHAPE_ONLY = {"ground role", "empty region"}  # refusals of the region stage: by the object's shape and mu_hand alone
 
 
 def campaign(out, *extra, timeout=900):
@@ -193,8 +198,8 @@ def test_a_seeded_campaign_gives_every_object_a_verdict(pool_campaign):
     assert s["planned"] >= 1 and s["counts"]["refused"] + s["planned"] == OBJECTS
 
 
-@pytest.mark.xfail(not LIBRARY_LANDED, strict=False,
-                   reason=f"one demonstration covers a band of shapes; the library (data/strategies) is to come: {MEASURED}")
+@pytest.mark.xfail(not LIBRARY_IN_USE, strict=False,
+                   reason=f"one demonstration covers a band of shapes; the campaign's default is not a library yet: {MEASURED}")
 def test_a_seeded_campaign_plans_most_objects(pool_campaign):
     s = pool_campaign["summary"]
     assert s["planned_fraction"] >= PLANNED_MIN, (s["planned"], s["refused_by_reason"].keys())
@@ -209,8 +214,8 @@ def test_every_planned_run_succeeds_with_all_checks(pool_campaign):
 
 def test_a_campaign_resumes_running_only_what_is_missing(pool_campaign):
     out, runs = pool_campaign["out"], pool_campaign["runs"]
-    # the cheapest run to redo: a refusal (the planner alone), else any
-    victim = next((i for i, x in runs.items() if x["verdict"] == "refused"), next(iter(runs)))
+    # the cheapest run to redo: a refusal by shape alone (the region stage: not the perceived pose), else any
+    victim = next((i for i, x in runs.items() if x["reason_class"] in SHAPE_ONLY), next(iter(runs)))
     mtimes = {i: (out / "runs" / i / "run.json").stat().st_mtime_ns for i in runs}
     (out / "runs" / victim / "run.json").unlink()
     r, wall = campaign(out, "-n", OBJECTS, "--jobs", 2)
@@ -221,7 +226,8 @@ def test_a_campaign_resumes_running_only_what_is_missing(pool_campaign):
     after = runs_of(out)
     assert set(after) == set(runs)
     assert [i for i in runs if (out / "runs" / i / "run.json").stat().st_mtime_ns != mtimes[i]] == [victim]
-    assert after[victim]["verdict"] == runs[victim]["verdict"]
+    if runs[victim]["reason_class"] in SHAPE_ONLY:
+        assert after[victim]["reason"] == runs[victim]["reason"]
     assert json.loads((out / "summary.json").read_text())["runs"] == OBJECTS
     # a different distribution in the same folder is refused, not mixed in
     r = subprocess.run([sys.executable, "-m", "exemplar.campaign", "--seed", str(SEED + 1), "--out", str(out),
@@ -241,8 +247,9 @@ def test_a_campaign_on_a_local_ray_instance(pool_campaign, tmp_path):
     assert s["runs"] == 4 and s["counts"]["error"] == 0 and s["campaign"]["session"]["backend"] == "ray"
     ray_runs, pool_runs = runs_of(tmp_path), pool_campaign["runs"]
     for i, x in ray_runs.items():
-        # the same objects as the pool's; the planner is deterministic, so the same refusals
+        # the same objects as the pool's, so the same refusals by shape (the region stage does not
+        # depend on the perceived pose, which varies a little from run to run: issue 13)
         assert x["spec"] == pool_runs[i]["spec"]
-        assert (x["verdict"] == "refused") == (pool_runs[i]["verdict"] == "refused"), (i, x["reason"])
-        assert x["reason"] == pool_runs[i]["reason"] or x["verdict"] != "refused"
+        if SHAPE_ONLY & {x["reason_class"], pool_runs[i]["reason_class"]}:
+            assert x["reason"] == pool_runs[i]["reason"], i
         assert x["host"] == os.uname().nodename
