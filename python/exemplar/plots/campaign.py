@@ -94,7 +94,7 @@ def force(records: list[dict], path: pathlib.Path, title="") -> pathlib.Path:
     ax.set_xlabel("force bound: 1/beta x the plan's peak (N)")
     ax.set_ylabel("measured peak hand force (N)")
     ax.set_title(title or "peak hand force against its bound")
-    ax.legend(fontsize=8, loc="upper left")
+    ax.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
