@@ -146,6 +146,8 @@ def test_refusal_reasons_are_classed_by_stage():
                "(beta -inf < 0.5)") == "ground role"
     assert cls("no plan: joint velocity: l_shoulder_yaw needs 5.06 rad/s at t = 1.2 s (limit 5)") == "joint velocity"
     assert cls("no plan: forces: force optimisation infeasible at t = 0.000 s: no contact forces") == "forces"
+    assert cls("no plan: strategy: none of the 3 strategies is feasible (push-press: ground role; squat: ground "
+               "role; slim: joint velocity)") == "no strategy: ground role, joint velocity"
     assert runner.message("[03:11] planning\nexemplar run: exemplar-plan: no plan: ik: x\n") == "no plan: ik: x"
 
 

@@ -101,9 +101,15 @@ def message(stderr: str) -> str:
 
 def reason_class(reason: str) -> str:
     """The class of a refusal: the planner's stage (the text before the first ': ' after 'no plan: '),
-    e.g. 'ground role', 'joint velocity', 'forces', 'ik'; numbers, if any, as '#'."""
+    e.g. 'ground role', 'joint velocity', 'forces', 'ik'; numbers, if any, as '#'. A library's
+    "strategy: none of the N strategies is feasible (a: ground role; b: ik)" is classed by the
+    stages that refused its strategies: 'no strategy: ground role, ik'."""
     text = reason.split("no plan:", 1)[-1].strip()
     head = text.split(": ", 1)[0] if ": " in text else text
+    m = re.fullmatch(r"strategy: none of .* feasible \((.*)\)", text)
+    if head == "strategy" and m:
+        stages = sorted({part.split(": ", 1)[-1].strip() for part in m.group(1).split(";") if part.strip()})
+        head = "no strategy: " + ", ".join(stages)
     return re.sub(r"[-+]?\d+(\.\d+)?(e[-+]?\d+)?", "#", head).strip() or "unknown"
 
 
