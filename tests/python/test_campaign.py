@@ -185,6 +185,9 @@ def test_a_seeded_campaign_gives_every_object_a_verdict(pool_campaign):
     assert s["planned"] == s["counts"]["success"] + s["counts"]["failed"]
     for cls, e in s["refused_by_reason"].items():
         assert all(runs[i]["reason_class"] == cls and "no plan" in runs[i]["reason"] for i in e["ids"])
+    assert s["refused_only_as_seen"] == [i for i, x in runs.items()
+                                         if x["verdict"] == "refused" and x["planned_at_expected_place"]]
+    assert all(x["planned_at_expected_place"] for x in runs.values() if x["verdict"] in ("success", "failed"))
     for check, e in s["failed_by_check"].items():
         assert all(check in runs[i]["failed_checks"] for i in e["ids"])
     for x in runs.values():

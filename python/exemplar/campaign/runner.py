@@ -51,7 +51,7 @@ def run_one(spec: dict) -> dict:
     d.mkdir(parents=True, exist_ok=True)
     (d / "target.json").write_text(json.dumps(spec["target"], indent=1) + "\n")
     (d / "scenario.json").write_text(json.dumps(spec["scenario"], indent=1) + "\n")
-    for stale in ("result.json", "plan/summary.json"):  # a rerun's verdict must be its own
+    for stale in ("result.json", "plan/summary.json", "nominal/summary.json"):  # a rerun's verdict must be its own
         (d / stale).unlink(missing_ok=True)
     cmd = run_command(spec)
     t0, cpu0 = time.monotonic(), children_cpu_s()
@@ -113,24 +113,30 @@ def reason_class(reason: str) -> str:
     return re.sub(r"[-+]?\d+(\.\d+)?(e[-+]?\d+)?", "#", head).strip() or "unknown"
 
 
-def strategy_of(d: pathlib.Path):
-    """The chosen strategy and every strategy's line, if the plan's summary has them (a library)."""
-    for name in ("plan", "nominal"):
-        f = d / name / "summary.json"
-        if f.exists():
-            try:
-                s = json.loads(f.read_text())
-            except ValueError:
-                continue
-            return s.get("strategy"), s.get("strategies")
-    return None, None
+def plan_summary(d: pathlib.Path, name: str):
+    f = d / name / "summary.json"
+    try:
+        return json.loads(f.read_text()) if f.exists() else None
+    except ValueError:
+        return None
+
+
+def strategy_of(d: pathlib.Path) -> dict:
+    """The executed plan's strategy and every strategy's line (plan/summary.json, with a library), and
+    whether the box was plannable where the scene expects it (nominal/: exemplar.run plans there first,
+    for the simulator's first posture, then for the box as seen)."""
+    plan, nominal = plan_summary(d, "plan"), plan_summary(d, "nominal")
+    out = {"strategy": (plan or {}).get("strategy"), "planned_at_expected_place": nominal is not None}
+    if plan is not None and plan.get("strategies") is not None:
+        out["strategies"] = plan["strategies"]
+    if nominal is not None and nominal.get("strategy") is not None:
+        out["expected_place_strategy"] = nominal["strategy"]
+    return out
 
 
 def verdict_of(d: pathlib.Path, code, stderr: str, timed_out: bool, timeout_s) -> dict:
     out = {"verdict": "error", "reason": None, "reason_class": None, "failed_checks": [], "checks": {}}
-    out["strategy"], strategies = strategy_of(d)
-    if strategies is not None:
-        out["strategies"] = strategies
+    out.update(strategy_of(d))
     if timed_out:
         return {**out, "reason": f"timed out after {timeout_s} s", "reason_class": "timeout"}
     result = d / "result.json"

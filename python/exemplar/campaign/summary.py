@@ -66,6 +66,8 @@ def summarise(records: list[dict], meta: dict) -> dict:
         "planned": planned, "planned_fraction": frac(planned, n),
         "success_of_planned": frac(counts["success"], planned),
         "refused_by_reason": grouped("refused"), "failed_by_check": by_check, "errors": grouped("error"),
+        "refused_only_as_seen": [r["id"] for r in records
+                                 if r["verdict"] == "refused" and r.get("planned_at_expected_place")],
         "worst_check_ratio": worst, "force_bound_exceeded": over, "by_strategy": by_strategy,
         "run_wall_s": {"mean": round(sum(walls) / len(walls), 3) if walls else None,
                        "max": max(walls) if walls else None},
@@ -82,15 +84,18 @@ def text(s: dict) -> str:
     n, c, m = s["runs"], s["counts"], s["campaign"]
     lines = [f"campaign: {n} objects, seed {m.get('seed')}, {m.get('demo')}"]
     lines.append(f"  success  {pct(c['success'], n)}")
-    refused = ", ".join(f"{k} {e['count']}" for k, e in s["refused_by_reason"].items())
+    refused = "; ".join(f"{k} {e['count']}" for k, e in s["refused_by_reason"].items())
     lines.append(f"  refused  {pct(c['refused'], n)}" + (f": {refused}" if refused else ""))
     failed = ", ".join(f"{k} {e['count']}" for k, e in s["failed_by_check"].items())
     lines.append(f"  failed   {pct(c['failed'], n)}" + (f": {failed}" if failed else ""))
-    errors = ", ".join(f"{k} {e['count']}" for k, e in s["errors"].items())
+    errors = "; ".join(f"{k} {e['count']}" for k, e in s["errors"].items())
     lines.append(f"  error    {pct(c['error'], n)}" + (f": {errors}" if errors else ""))
     sp = s["success_of_planned"]
     lines.append(f"  planned {s['planned']} of {n}" + (f" ({100 * s['planned_fraction']:.1f} %)" if n else "")
                  + (f"; of them succeeded {c['success']} ({100 * sp:.1f} %)" if sp is not None else ""))
+    if s["refused_only_as_seen"]:
+        lines.append(f"  refused where vision saw the box but planned where the scene expects it: "
+                     f"{len(s['refused_only_as_seen'])} ({', '.join(s['refused_only_as_seen'])})")
     fb = s["worst_check_ratio"].get("force bound")
     if fb:
         lines.append(f"  force bound: worst measured/limit {fb['ratio']:.3f} ({fb['value']:.1f} of {fb['limit']:.1f} N, "
