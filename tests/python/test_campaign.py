@@ -33,12 +33,13 @@ OBJECTS = 20
 # The issue's "done when" thresholds for the fast-tier campaign (issue 12, Tests).
 PLANNED_MIN = 0.90           # of the objects, the fraction that gets a plan
 SUCCESS_OF_PLANNED_MIN = 1.0  # of the planned runs, the fraction that succeeds with all seven checks
-# Measured with data/demonstration.json alone (one strategy), seed 1, before the library and the
-# placement fixes, twice: 13 of 20 planned (refused: ground role 5, joint torque 1, joint velocity 1);
-# 8, then 7, of the 13 succeeded (failed: force bound 5, hand slip 3, hand left surface 2, final angle
-# 1, at rest 1-2: the +-8 cm / +-10 deg placement error the issue says fails today; runs do not
-# repeat exactly yet, issue 13).
-MEASURED = "13/20 planned, 7-8 of the 13 succeeded (seed 1, data/demonstration.json alone)"
+# Measured with data/demonstration.json alone (one strategy), seed 1, before the placement fixes, with
+# main at 7d752c3 (plans start at rest): 14 of 20 planned (refused: ground role 5, joint torque 1);
+# 7 of the 14 succeeded (failed: force bound 7, hand slip 3, hand left surface 2, final angle 1: all
+# with the box 5-7 cm off its place in some direction, the +-8 cm / +-10 deg placement error the
+# issue says fails today). Before 7d752c3: 13 planned (also joint velocity 1), 7-8 succeeded in three
+# runs (runs do not repeat exactly yet, issue 13).
+MEASURED = "14/20 planned, 7 of the 14 succeeded (seed 1, data/demonstration.json alone)"
 # The campaign's default DEMO: data/demonstration.json today; the planned-fraction threshold applies
 # once it is a strategy library (a folder or a library.json), which the lead switches it to.
 LIBRARY_IN_USE = DEFAULT_DEMO.is_dir() or DEFAULT_DEMO.name == "library.json"
