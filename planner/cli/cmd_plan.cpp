@@ -76,6 +76,9 @@ int run_plan(const PlanArgs& a) {
   }
   std::fprintf(stderr, "  Eq 13: psi %.4f phi %.4f; critical point at %.3f s (demo %.3f s)\n", plan.retiming.psi,
                plan.retiming.phi, plan.target.t_critical, plan.example.t_critical);
+  if (plan.time_scale != 1.0)
+    std::fprintf(stderr, "  time scale %.3f: slowed to %.2f s because %s\n", plan.time_scale,
+                 plan.retiming.duration * plan.time_scale, plan.time_scale_reason.c_str());
   double total = 0;
   std::fprintf(stderr, "  stages:");
   for (const auto& [name, ms] : plan.stage_ms) {
@@ -109,6 +112,9 @@ Runner add_plan_command(CLI::App& app) {
   cmd->add_option("--select", a->select, "Contact choice: nearest or center")->check(CLI::IsMember({"nearest", "center"}));
   cmd->add_option("--preload-n", a->options.preload_n, "Least normal force of every active hand, N")
       ->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  cmd->add_option("--max-time-scale", a->options.max_time_scale,
+                  "Largest uniform slow-down (>= 1) of a plan whose joints would exceed their velocity limits")
+      ->check(CLI::Range(1.0, 10.0))->capture_default_str();
   cmd->add_flag("--arm-clearance,!--no-arm-clearance", a->options.arm_clearance,
                 "IK keeps the arms 1 cm out of the box (default on)");
   cmd->add_flag("--quasistatic{false}", a->options.box_dynamics,

@@ -82,6 +82,14 @@ void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, do
     }
 }
 
+// "l_shoulder_yaw needs 5.53 rad/s at t = 0.260 s (limit 5)".
+std::string speed_text(const RobotModel& robot, const JointSpeed& v) {
+  std::ostringstream s;
+  s << robot.joints()[v.joint].name << " needs " << v.speed << " rad/s at " << at_time(v.t) << " (limit " << v.limit
+    << ")";
+  return s.str();
+}
+
 bool is_active(const DemoContact& c, double t) { return t >= c.t_on && t <= c.t_off; }
 
 // Stand-off of an inactive hand: 0 in its active window, rising to `approach_clearance_m`
@@ -210,16 +218,25 @@ void plan_stage::retiming(const PlanInputs& in, const PlanOptions& opt, Plan& pl
   plan.retiming = make_retiming(demo.object.shape, target.object.shape, t0, T);
   Trajectory demo_traj{demo.t, demo.theta};
   const double dt = 1.0 / opt.rate_hz;
-  const size_t n = static_cast<size_t>(std::llround(T * opt.rate_hz)) + 1;
+  // Slowed by time_scale (make_plan): plan time t0 + s (t - t0) shows the
+  // retimed motion of demonstration time t. At s = 1 the arithmetic is the
+  // unslowed plan's, bit for bit.
+  const double scale = plan.time_scale;
+  const bool slowed = scale != 1.0;
+  const double t_end = slowed ? t0 + scale * T : demo.t.back();
+  const size_t n = static_cast<size_t>(std::llround((slowed ? scale * T : T) * opt.rate_hz)) + 1;
   ForceTrack& tg = plan.target;
   tg.object = &plan.problem.target;
   tg.mass = target.object.mass;
+  tg.t.clear(), tg.theta.clear(), tg.points.clear(), tg.normals.clear(), tg.active.clear();
+  plan.theta_dot.clear(), plan.hand_of.clear();
   for (size_t k = 0; k < n; ++k) {
-    const double t = std::min(t0 + static_cast<double>(k) * dt, demo.t.back());
-    const RetimedSample s = retime(plan.retiming, t, demo_traj.at(t), demo_traj.rate(t));
+    const double t = std::min(t0 + static_cast<double>(k) * dt, t_end);
+    const double td = slowed ? std::min(t0 + (t - t0) / scale, demo.t.back()) : t;  // demonstration time
+    const RetimedSample s = retime(plan.retiming, td, demo_traj.at(td), demo_traj.rate(td));
     tg.t.push_back(t);
     tg.theta.push_back(std::clamp(s.theta, 0.0, target.object.shape.tumble_angle));
-    plan.theta_dot.push_back(s.theta_dot);
+    plan.theta_dot.push_back(slowed ? s.theta_dot / scale : s.theta_dot);
   }
   for (size_t c = 0; c < demo.contacts.size(); ++c) {
     const Chosen& ch = *plan.regions.contacts[c].chosen;
@@ -233,7 +250,10 @@ void plan_stage::retiming(const PlanInputs& in, const PlanOptions& opt, Plan& pl
   // closed loop: with the windows as demonstrated, the press hand met the box
   // 50-60 ms late (a 'left surface' failure on box-wide) and hit it at 55 N.
   plan.windows = demo.contacts;
-  for (DemoContact& c : plan.windows) c.t_on = std::max(demo.t.front(), c.t_on - opt.contact_lead_s);
+  for (DemoContact& c : plan.windows) {
+    if (slowed) c.t_on = t0 + scale * (c.t_on - t0), c.t_off = t0 + scale * (c.t_off - t0);
+    c.t_on = std::max(demo.t.front(), c.t_on - opt.contact_lead_s);
+  }
   for (double t : tg.t) {
     std::vector<bool> a;
     for (const DemoContact& c : plan.windows) a.push_back(is_active(c, t));
@@ -314,6 +334,14 @@ void plan_stage::arm_motion(const PlanInputs& in, const PlanOptions& opt, Plan& 
   ik_options.posture = home;
   ik_options.w_carry = opt.carry_weight;
   if (opt.arm_clearance) ik_options.waist_factor = opt.arm_clearance_waist_factor;
+  if (const double s = plan.time_scale; s != 1.0) {
+    // Slowed s times, a sample's step is 1/s of the unslowed one's (its
+    // second difference 1/s^2): these weights keep each sample's objective, so
+    // the IK follows the unslowed path. Without them the posture term wins
+    // over the weaker step penalties, and the joint speeds fell only as 1/s^0.6.
+    ik_options.w_smooth *= s * s;
+    ik_options.w_accel *= s * s * s * s;
+  }
   std::vector<Eigen::VectorXd> qs;
   try {
     if (!demo.joint_q.empty()) {
@@ -361,16 +389,10 @@ void plan_stage::dynamics(const PlanInputs& in, const PlanOptions& opt, Plan& pl
     for (int h = 0; h < 2; ++h) plan.ratio[h][k] = f[h].norm() / tau;
   }
   const std::vector<JointInfo>& joints = robot.joints();
+  if (const JointSpeed v = fastest_joint(robot, plan); v.ratio > 1) throw PlanError("joint velocity", speed_text(robot, v));
   for (Eigen::Index j = 0; j < dof; ++j) {
     const JointInfo& info = joints[static_cast<size_t>(j)];
     Eigen::Index k;
-    const double vmax = plan.qd.col(j).cwiseAbs().maxCoeff(&k);
-    if (vmax > info.velocity) {
-      std::ostringstream s;
-      s << info.name << " needs " << vmax << " rad/s at " << at_time(tg.t[static_cast<size_t>(k)]) << " (limit "
-        << info.velocity << ")";
-      throw PlanError("joint velocity", s.str());
-    }
     const double tmax = (plan.tau_id.col(j) + plan.tau_contact.col(j)).cwiseAbs().maxCoeff(&k);
     if (tmax > info.effort) {
       std::ostringstream s;
@@ -436,6 +458,35 @@ void plan_stage::table(const PlanInputs& in, const PlanOptions& opt, Plan& plan)
   plan.bytes = encode_plan(table, &plan.quant_error);
 }
 
+JointSpeed fastest_joint(const RobotModel& robot, const Plan& plan) {
+  JointSpeed out;
+  for (Eigen::Index j = 0; j < plan.qd.cols(); ++j) {
+    const JointInfo& info = robot.joints()[static_cast<size_t>(j)];
+    Eigen::Index k;
+    const double v = plan.qd.col(j).cwiseAbs().maxCoeff(&k);
+    if (v / info.velocity > out.ratio)
+      out = {v / info.velocity, static_cast<size_t>(j), v, info.velocity, plan.target.t[static_cast<size_t>(k)]};
+  }
+  return out;
+}
+
+namespace {
+
+// Headroom of a time scale over the one the fastest joint asks for: the IK's
+// path shifts a little with the denser grid (measured: 0.1-0.4 % off 1/s).
+constexpr double kTimeScaleHeadroom = 1.01;
+
+// The stages from retiming on that depend on the pace, for a time scale.
+PlanOptions slowed_options(PlanOptions o, double scale) {
+  // Every time of the plan scales, so the slowed plan is the unslowed one played slower.
+  o.approach_time_s *= scale;
+  o.contact_lead_s *= scale;
+  o.preload_ramp_s *= scale;
+  return o;
+}
+
+}  // namespace
+
 Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel& robot, const Scene& scene,
                const PlanOptions& opt) {
   using Stage = void (*)(const PlanInputs&, const PlanOptions&, Plan&);
@@ -445,12 +496,40 @@ Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel
   const PlanInputs in{demo, target, robot, scene};
   Plan plan;
   auto last = Clock::now();
-  for (const auto& [name, run] : kStages) {
-    run(in, opt, plan);
+  auto timed = [&](const char* name, Stage run, const PlanOptions& o) {
+    run(in, o, plan);
     const auto now = Clock::now();
-    plan.stage_ms.emplace_back(name, std::chrono::duration<double, std::milli>(now - last).count());
+    const double ms = std::chrono::duration<double, std::milli>(now - last).count();
     last = now;
+    for (auto& [stage, total] : plan.stage_ms)
+      if (stage == name) return void(total += ms);  // a stage run again for a slower pace
+    plan.stage_ms.emplace_back(name, ms);
+  };
+  for (size_t i = 0; i < 4; ++i) timed(kStages[i].first, kStages[i].second, opt);  // regions .. ik
+  // Joint velocity: slow the plan (uniform time scale) rather than refuse; the
+  // joint speeds scale as 1/s, so a few tries settle it.
+  JointSpeed v = fastest_joint(robot, plan);
+  if (v.ratio > 1) {
+    const JointSpeed first = v;
+    for (int tries = 0; v.ratio > 1; ++tries) {
+      if (plan.time_scale >= opt.max_time_scale || tries == 4) {
+        std::ostringstream s;
+        s.precision(3);
+        s << speed_text(robot, first) << " at the demonstration's pace, and slowed " << plan.time_scale
+          << "x (--max-time-scale " << opt.max_time_scale << ") " << speed_text(robot, v);
+        throw PlanError("joint velocity", s.str());
+      }
+      plan.time_scale = std::min(opt.max_time_scale, plan.time_scale * v.ratio * kTimeScaleHeadroom);
+      const PlanOptions slowed = slowed_options(opt, plan.time_scale);
+      plan.example = ForceTrack{};
+      plan.target = ForceTrack{};
+      for (size_t i = 1; i < 4; ++i) timed(kStages[i].first, kStages[i].second, slowed);  // retiming .. ik
+      v = fastest_joint(robot, plan);
+    }
+    plan.time_scale_reason = speed_text(robot, first) + " at the demonstration's pace";
   }
+  const PlanOptions paced = slowed_options(opt, plan.time_scale);
+  for (size_t i = 4; i < 6; ++i) timed(kStages[i].first, kStages[i].second, plan.time_scale == 1.0 ? opt : paced);
   return plan;
 }
 

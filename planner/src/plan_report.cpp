@@ -164,7 +164,10 @@ Json plan_summary_json(const Plan& plan, const RobotModel& robot) {
           {"ground_beta", beta_json(plan.regions.ground_beta)},
           {"psi", plan.retiming.psi},
           {"phi", plan.retiming.phi},
-          {"duration", plan.retiming.duration},
+          {"duration", plan.retiming.duration * plan.time_scale},  // s, the plan's (slowed) length
+          {"time_scale", plan.time_scale},
+          {"time_scale_reason", plan.time_scale == 1.0 ? "every joint within its velocity limit at the demonstration's pace"
+                                                       : plan.time_scale_reason},
           {"t_critical", {{"example", plan.example.t_critical}, {"target", plan.target.t_critical}}},
           {"peak_hand_normal_sum", {{"example", ex_sum}, {"target", tg_sum}}},
           {"max_equilibrium_residual", std::max(ex_res, tg_res)},

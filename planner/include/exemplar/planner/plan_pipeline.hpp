@@ -76,6 +76,14 @@ struct PlanOptions {
   // off the plan in closed loop. Its damping is 0.2 s of that stiffness.
   double box_kp_weight_torques_per_rad = 3.0;
   double box_kd_weight_torque_s_per_rad = 0.6;
+  // Where the plan at the demonstration's pace needs a joint faster than its
+  // URDF velocity limit, make_plan slows the whole plan by a uniform time scale
+  // s >= 1 (every time x s: velocities / s, accelerations / s^2, forces
+  // re-solved) up to this; beyond it the plan is refused. 2 (a 3 s tumble in at
+  // most 6 s): the campaign's refusals needed 1.01-1.8; slower than that the
+  // box creeps through its critical point where the plan's forces hold it
+  // nearly unstable for twice as long, and the run's time budget doubles.
+  double max_time_scale = 2.0;
 };
 
 // A plan that cannot be made: `check` names what failed ("ground role",
@@ -130,6 +138,11 @@ struct Plan {
   std::vector<uint8_t> bytes;                  // table: encoded
   std::vector<double> quant_error;             // table: per channel, max |decoded - value|
   std::vector<std::pair<std::string, double>> stage_ms;  // make_plan: wall time per stage
+  // make_plan: the uniform time scale (>= 1) the plan was slowed by to keep
+  // every joint within its velocity limit, and why (empty at 1). The stages
+  // from retiming on read it: the plan spans time_scale x the demonstration.
+  double time_scale = 1.0;
+  std::string time_scale_reason;
 };
 
 // The stages, in make_plan's order. Each throws InputError for bad input and
@@ -143,7 +156,19 @@ void dynamics(const PlanInputs& in, const PlanOptions& opt, Plan& plan);    // t
 void table(const PlanInputs& in, const PlanOptions& opt, Plan& plan);       // gains, channels, encoded bytes
 }  // namespace plan_stage
 
-// All stages. Throws InputError for bad input and PlanError when no plan exists.
+// Joint speed against its limit over a plan's arm motion (plan.qd): the
+// largest |qd| / velocity limit over joints and samples, and that joint and time.
+struct JointSpeed {
+  double ratio = 0;  // dimensionless; > 1 breaks a limit
+  size_t joint = 0;
+  double speed = 0, limit = 0, t = 0;  // rad/s, rad/s, s
+};
+JointSpeed fastest_joint(const RobotModel& robot, const Plan& plan);
+
+// All stages. Where the arm motion breaks a joint velocity limit, the stages
+// from retiming on run again slowed by a uniform time scale (Plan::time_scale,
+// at most PlanOptions::max_time_scale). Throws InputError for bad input and
+// PlanError when no plan exists.
 Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel& robot, const Scene& scene,
                const PlanOptions& options = {});
 
