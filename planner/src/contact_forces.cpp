@@ -212,3 +212,78 @@ double planar_inertia(const Object& o, double mass) {
 }
 
 }  // namespace exemplar
+
+namespace exemplar {
+
+double max_preload_scale(const ForceProblem& pb) {
+  // Cone-edge form: lambda >= 0 per edge (two per active hand, two for the
+  // ground), each hand edge carrying a unit normal force. Maximise f subject
+  // to sum lambda_e w_e = e (equilibrium, physical units) and each hand's
+  // normal force - f * its least normal force = slack >= 0. Every vertex of
+  // that polyhedron is a basic solution; at most 9 variables and 5 rows, so
+  // all bases are enumerated (exact to rounding, no solver tolerance).
+  const Object& obj = *pb.object;
+  const double W = pb.mass * pb.gravity;
+  std::vector<Eigen::Vector3d> cols;
+  std::vector<int> hand_of;  // per edge column: active-hand index, -1 ground
+  std::vector<double> least;
+  int hands = 0;
+  for (const HandContact& hc : pb.hands) {
+    if (!hc.active) continue;
+    const Vec2 N = rotate(hc.normal, pb.rotation), T(-N.y(), N.x());
+    const Vec2 r = rotate(hc.point - obj.pivot(), pb.rotation);
+    for (double sg : {1.0, -1.0}) {
+      const Vec2 f = N + sg * pb.mu_hand * T;
+      cols.emplace_back(f.x(), f.y(), cross2(r, f));
+      hand_of.push_back(hands);
+    }
+    least.push_back(hc.min_normal >= 0 ? hc.min_normal : pb.min_normal);
+    ++hands;
+  }
+  for (double sg : {1.0, -1.0}) {
+    const Vec2 f = Vec2(0, 1) + sg * pb.mu_ground * Vec2(-1, 0);
+    cols.emplace_back(f.x(), f.y(), 0.0);
+    hand_of.push_back(-1);
+  }
+  const Vec2 rc = rotate(obj.com - obj.pivot(), pb.rotation);
+  const Vec2 a_com = pb.alpha * Vec2(-rc.y(), rc.x()) - pb.omega * pb.omega * rc;
+  const double i_pivot = pb.inertia + pb.mass * rc.squaredNorm();
+  const Eigen::Vector3d e(pb.mass * a_com.x(), W + pb.mass * a_com.y(), i_pivot * pb.alpha - cross2(rc, Vec2(0, -W)));
+  // Variables: edges, then f, then one slack per hand. Rows: 3 equilibrium + hands.
+  const int ne = static_cast<int>(cols.size()), nv = ne + 1 + hands, rows = 3 + hands;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows, nv);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(rows);
+  for (int j = 0; j < ne; ++j) {
+    A.block<3, 1>(0, j) = cols[static_cast<size_t>(j)];
+    if (hand_of[static_cast<size_t>(j)] >= 0) A(3 + hand_of[static_cast<size_t>(j)], j) = 1;
+  }
+  b.head<3>() = e;
+  for (int h = 0; h < hands; ++h) {
+    A(3 + h, ne) = -least[static_cast<size_t>(h)];
+    A(3 + h, ne + 1 + h) = -1;
+  }
+  double best = -1;
+  std::vector<int> pick(static_cast<size_t>(rows));
+  // Enumerate the rows-subsets of the nv columns.
+  std::vector<bool> mask(static_cast<size_t>(nv), false);
+  std::fill(mask.begin(), mask.begin() + rows, true);
+  do {
+    Eigen::MatrixXd B(rows, rows);
+    std::vector<int> idx;
+    for (int j = 0; j < nv; ++j)
+      if (mask[static_cast<size_t>(j)]) idx.push_back(j);
+    for (int k = 0; k < rows; ++k) B.col(k) = A.col(idx[static_cast<size_t>(k)]);
+    const Eigen::FullPivLU<Eigen::MatrixXd> lu(B);
+    if (lu.rank() < rows) continue;
+    const Eigen::VectorXd x = lu.solve(b);
+    if ((B * x - b).norm() > 1e-9 * std::max(1.0, b.norm()) || x.minCoeff() < -1e-12) continue;
+    double f = 0;
+    for (int k = 0; k < rows; ++k)
+      if (idx[static_cast<size_t>(k)] == ne) f = x(k);
+    best = std::max(best, f);
+  } while (std::prev_permutation(mask.begin(), mask.end()));
+  return best;
+}
+
+}  // namespace exemplar
+

@@ -19,6 +19,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Preload scaling (solve_track): the share of the most the object can take
+// (max_preload_scale) that a scaled-down preload asks for.
+constexpr double kPreloadShare = 0.8;
+
 std::string at_time(double t) {
   std::ostringstream s;
   s.precision(3);
@@ -31,10 +35,19 @@ std::string at_time(double t) {
 // (smoothstep), so that a hand arriving at the surface is not met by a force
 // step: measured on prism-pentagon, a 10 N step as the press hand touched
 // gave a 69 N impact.
+//
+// The preload is a least force, not part of the task: where the object cannot
+// take it (a light object with one hand on it: the preload's torque about the
+// pivot beats what gravity and the hand's friction can balance, so the forces
+// had no solution although the regions were feasible), it is scaled down at
+// that sample to kPreloadShare of the most the object takes there (the exact
+// LP of max_preload_scale over the same equilibrium and cones), and the track
+// records it (min_normal, preload_scale).
 void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, double preload = 0.0,
                  double preload_ramp = 0.0) {
   tr.forces.clear();
   tr.min_normal.clear();
+  tr.preload_scale.clear();
   tr.mu_hand = mu;
   tr.mu_ground = mu_ground;
   std::vector<double> since(tr.points.size(), -1.0);  // activation time per contact (< 0: inactive)
@@ -63,13 +76,36 @@ void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, do
       }
       fp.hands.push_back({tr.points[c], tr.normals[c], on, pre});
     }
+    double scale = 1.0;
+    ForceSolution sol;
+    try {
+      sol = solve_contact_forces(fp);
+    } catch (const ForceError& e) {
+      // Preload scaled down to what the object takes at this sample.
+      const double most = preload > 0 ? max_preload_scale(fp) : -1.0;
+      if (!(most >= 0))
+        throw PlanError("forces", std::string("force optimisation infeasible at ") + at_time(tr.t[k]) + ": " + e.what() +
+                                      (preload > 0 ? " (without any preload too)" : ""));
+      // SLSQP can miss a feasible point near the edge: step the share down.
+      for (double share = kPreloadShare;; share -= 0.2) {
+        ForceProblem q = fp;
+        scale = std::max(0.0, share) * std::min(most, 1.0);
+        for (HandContact& h : q.hands) h.min_normal *= scale;
+        try {
+          sol = solve_contact_forces(q);
+          fp = q;
+          break;
+        } catch (const ForceError& again) {
+          if (share <= 0)
+            throw PlanError("forces", std::string("force optimisation infeasible at ") + at_time(tr.t[k]) + ": " +
+                                          again.what());
+        }
+      }
+    }
+    tr.preload_scale.push_back(scale);
     tr.min_normal.emplace_back();
     for (const HandContact& h : fp.hands) tr.min_normal.back().push_back(h.active ? h.min_normal : 0.0);
-    try {
-      tr.forces.push_back(solve_contact_forces(fp));
-    } catch (const ForceError& e) {
-      throw PlanError("forces", std::string("force optimisation infeasible at ") + at_time(tr.t[k]) + ": " + e.what());
-    }
+    tr.forces.push_back(std::move(sol));
   }
   // Critical point: the COM angle crosses pi/2.
   const double a = com_angle(*tr.object);

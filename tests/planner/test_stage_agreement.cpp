@@ -59,11 +59,11 @@ int env_int(const char* name, int fallback) {
 
 }  // namespace
 
-// 60 objects at the plan's defaults; EXEMPLAR_SWEEP_N / EXEMPLAR_SWEEP_SEED
+// 60 objects at the plan's defaults (seed 7: its object 45, 2.07 kg, had no forces before the preload scaling); EXEMPLAR_SWEEP_N / EXEMPLAR_SWEEP_SEED
 // run a larger sweep by hand (the counts are printed).
 TEST(StageAgreement, RegionFeasibleObjectsGetForces) {
   const int n = env_int("EXEMPLAR_SWEEP_N", 60);
-  const uint64_t seed = static_cast<uint64_t>(env_int("EXEMPLAR_SWEEP_SEED", 12));
+  const uint64_t seed = static_cast<uint64_t>(env_int("EXEMPLAR_SWEEP_SEED", 7));
   PlanOptions opt;
   if (const char* p = std::getenv("EXEMPLAR_SWEEP_PRELOAD_N")) opt.preload_n = std::atof(p);
   if (const char* m = std::getenv("EXEMPLAR_SWEEP_MU_FACTOR")) opt.mu_factor = std::atof(m);

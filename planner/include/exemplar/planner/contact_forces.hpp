@@ -59,4 +59,11 @@ class ForceError : public std::runtime_error {
 // Throws ForceError when no forces satisfy the constraints.
 ForceSolution solve_contact_forces(const ForceProblem& problem);
 
+// The largest f such that the problem with every active hand's least normal
+// force scaled by f has a solution (exact: the LP's vertices are enumerated);
+// < 0 when it has none even at f = 0. Unbounded problems (hands squeezing
+// against each other) return their largest vertex, so call it where f = 1
+// is infeasible.
+double max_preload_scale(const ForceProblem& problem);
+
 }  // namespace exemplar

@@ -107,6 +107,9 @@ struct ForceTrack {
   double inertia = 0;                        // kg m^2 about the COM (tumble axis)
   double mu_hand = 0, mu_ground = 0;         // the coefficients the forces were solved with
   std::vector<std::vector<double>> min_normal;  // N, [sample][contact]: each hand's least normal force
+  // [sample]: the preload's scale there, 1 unless the object cannot take the
+  // whole preload (then kPreloadShare of the most it takes, plan_pipeline.cpp)
+  std::vector<double> preload_scale;
   std::vector<Vec2> points, normals;         // per contact, object frame
   std::vector<std::vector<bool>> active;     // [sample][contact]
   std::vector<ForceSolution> forces;         // per sample
