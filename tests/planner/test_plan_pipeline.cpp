@@ -167,3 +167,42 @@ TEST(PlanPipeline, PreloadKeepsEveryActiveHandPressingAfterItsRamp) {
     }
   }
 }
+
+TEST(PlanPipeline, TooFastForAJointIsSlowedByAUniformTimeScale) {
+  // A 0.354 x 0.604 m, 6.3 kg box (mu_hand 0.53) from the random campaign:
+  // at the demonstration's pace l_shoulder_yaw needs 5.53 rad/s (limit 5).
+  Target box;
+  box.object.shape = make_object({{0, 0}, {0.3542, 0}, {0.3542, 0.6037}, {0, 0.6037}}, std::nullopt);
+  box.object.mass = 6.3;
+  box.object.depth = 0.3;
+  box.mu_hand = 0.53;
+  const Plan plan = make_plan(fx().demo, box, fx().robot, fx().scene);
+  EXPECT_GT(plan.time_scale, 1.05);
+  EXPECT_LT(plan.time_scale, 1.2);
+  EXPECT_NE(plan.time_scale_reason.find("l_shoulder_yaw"), std::string::npos) << plan.time_scale_reason;
+  // The whole plan is slower: its length, its critical point, its contact windows.
+  const double T = fx().demo.t.back() - fx().demo.t.front();
+  EXPECT_NEAR(plan.target.t.back() - plan.target.t.front(), plan.time_scale * T, 0.01);
+  EXPECT_NEAR(plan.target.t_critical, plan.time_scale * plan.example.t_critical, 0.011);
+  EXPECT_NEAR(plan.windows[0].t_off, plan.time_scale * fx().demo.contacts[0].t_off, 1e-9);
+  for (size_t j = 0; j < fx().robot.dof(); ++j)
+    EXPECT_LE(plan.qd.col(static_cast<Eigen::Index>(j)).cwiseAbs().maxCoeff(), fx().robot.joints()[j].velocity);
+  for (const ForceSolution& s : plan.target.forces) EXPECT_LT(s.residual, 1e-6);
+  // Not allowed to slow: refused, naming the joint, its speed and limit.
+  PlanOptions strict;
+  strict.max_time_scale = 1.0;
+  try {
+    make_plan(fx().demo, box, fx().robot, fx().scene, strict);
+    FAIL() << "planned beyond --max-time-scale";
+  } catch (const PlanError& e) {
+    EXPECT_EQ(e.check(), "joint velocity");
+    EXPECT_NE(std::string(e.what()).find("l_shoulder_yaw needs 5.5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(limit 5)"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PlanPipeline, UnslowedPlansReportTimeScaleOne) {
+  const Plan plan = make_plan(fx().demo, target_file("box-30x52.json"), fx().robot, fx().scene);
+  EXPECT_EQ(plan.time_scale, 1.0);
+  EXPECT_TRUE(plan.time_scale_reason.empty());
+}

@@ -75,3 +75,30 @@ TEST(StageAgreement, RegionFeasibleObjectsGetForces) {
   for (const std::string& d : s.disagreements) ADD_FAILURE() << d;
   EXPECT_GT(s.region_feasible, n / 3);  // the sweep exercises the force stage
 }
+
+// The issue's example: regions feasible, and before the preload scaling "no
+// contact forces hold the object at rotation 0 deg" (it planned only with
+// --preload-n 0). The push hand's normal force must lie in 6.0-8.6 N at t = 0.
+TEST(StageAgreement, LightPentagonGetsForcesWithAScaledPreload) {
+  const test::Shipped& f = test::shipped();
+  Target t;
+  t.object.shape = make_object({{0, 0}, {0.2643, 0}, {0.3159, 0.4582}, {0.0131, 0.4582}, {-0.0246, 0.4181}}, std::nullopt);
+  t.object.mass = 2.08;
+  t.object.depth = 0.3;
+  t.mu_hand = 0.42;
+  const PlanOptions opt;
+  const PlanInputs in{f.demo, t, f.robot, f.scene};
+  Plan plan;
+  plan_stage::regions(in, opt, plan);
+  plan_stage::retiming(in, opt, plan);
+  plan_stage::forces(in, opt, plan);
+  const ForceTrack& tg = plan.target;
+  EXPECT_LT(tg.preload_scale.front(), 1.0);
+  EXPECT_GT(tg.preload_scale.front(), 0.5);
+  EXPECT_NEAR(tg.min_normal[0][0], 0.8 * 8.6056, 0.01);  // 0.8 of the most (scipy linprog: 8.6056 N)
+  for (size_t k = 0; k < tg.t.size(); ++k) {
+    EXPECT_LT(tg.forces[k].residual, 1e-6);
+    for (size_t c = 0; c < tg.points.size(); ++c)
+      if (tg.active[k][c]) EXPECT_GE(tg.forces[k].normal[c], tg.min_normal[k][c] - 1e-9) << "t " << tg.t[k];
+  }
+}

@@ -202,3 +202,33 @@ def test_bad_input_exits_2_naming_the_field(planned, cli, tmp_path, mutate, fiel
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and field in lines[0], lines
     assert not out.exists()
+
+
+def test_unslowed_plan_reports_time_scale_one(planned):
+    out, demo, _ = planned
+    summary = json.loads((out / "report" / "summary.json").read_text())
+    assert summary["time_scale"] == 1.0
+    assert summary["duration"] == pytest.approx(demo["trajectory"]["t"][-1] - demo["trajectory"]["t"][0])
+
+
+def test_too_fast_for_a_joint_is_slowed_and_says_why(repo_root, cli, tmp_path):
+    # A 0.354 x 0.604 m, 6.3 kg box from the random campaign: at the demonstration's
+    # pace l_shoulder_yaw needs 5.53 rad/s (limit 5); refused before issue 12.
+    target = tmp_path / "tall.json"
+    target.write_text(json.dumps({"format": "exemplar-target", "version": 1, "mu_hand": 0.53, "object": {
+        "vertices": [[0, 0], [0.3542, 0], [0.3542, 0.6037], [0, 0.6037]], "mass": 6.3, "depth": 0.3}}))
+    demo = repo_root / "data" / "demonstration.json"
+    r = subprocess.run([str(cli), "plan", str(demo), str(target), "-o", str(tmp_path / "plan.bin"),
+                        "--report", str(tmp_path / "report"), "--no-plots"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((tmp_path / "report" / "summary.json").read_text())
+    assert 1.05 < summary["time_scale"] < 1.2
+    assert "l_shoulder_yaw needs 5.5" in summary["time_scale_reason"]
+    assert f"time scale {summary['time_scale']:.3f}" in r.stderr
+    plan = read_plan((tmp_path / "plan.bin").read_bytes())
+    assert (plan.sample_count - 1) * plan.period_us * 1e-6 == pytest.approx(summary["duration"], abs=0.011)
+    assert all(j["peak_velocity"] <= j["velocity"] for j in summary["joints"])
+    r = subprocess.run([str(cli), "plan", str(demo), str(target), "-o", str(tmp_path / "strict.bin"),
+                        "--max-time-scale", "1"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2
+    assert "no plan: joint velocity: l_shoulder_yaw needs 5.5" in r.stderr and "(limit 5)" in r.stderr
