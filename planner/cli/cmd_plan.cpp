@@ -79,6 +79,9 @@ int run_plan(const PlanArgs& a) {
   if (plan.time_scale != 1.0)
     std::fprintf(stderr, "  time scale %.3f: slowed to %.2f s because %s\n", plan.time_scale,
                  plan.retiming.duration * plan.time_scale, plan.time_scale_reason.c_str());
+  size_t scaled = 0;
+  for (double f : plan.target.preload_scale) scaled += f < 1.0;
+  if (scaled) std::fprintf(stderr, "  preload scaled down at %zu samples: the object cannot take all of it\n", scaled);
   double total = 0;
   std::fprintf(stderr, "  stages:");
   for (const auto& [name, ms] : plan.stage_ms) {

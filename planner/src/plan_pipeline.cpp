@@ -509,7 +509,8 @@ JointSpeed fastest_joint(const RobotModel& robot, const Plan& plan) {
 namespace {
 
 // Headroom of a time scale over the one the fastest joint asks for: the IK's
-// path shifts a little with the denser grid (measured: 0.1-0.4 % off 1/s).
+// path shifts a little with the denser grid, so speeds are not exactly 1/s
+// (measured on a 0.35 x 0.60 m box: 5.53 rad/s at s = 1, 4.83 at s = 1.117).
 constexpr double kTimeScaleHeadroom = 1.01;
 
 // The stages from retiming on that depend on the pace, for a time scale.

@@ -159,7 +159,16 @@ Json plan_summary_json(const Plan& plan, const RobotModel& robot) {
     total += ms;
   }
   stages["total"] = total;
+  // Samples where the object could not take the whole preload (solve_track).
+  size_t scaled = 0;
+  double least_scale = 1.0;
+  for (double f : plan.target.preload_scale) scaled += f < 1.0, least_scale = std::min(least_scale, f);
+  const Json preload = {{"scaled_samples", scaled}, {"least_scale", least_scale},
+                        {"why", scaled ? "the object cannot take the whole preload there (its torque about the pivot beats "
+                                         "what gravity and the hands' friction balance): 0.8 of the most it takes"
+                                       : "the object takes the whole preload at every sample"}};
   return {{"feasible", true},
+          {"preload", preload},
           {"contacts", contacts},
           {"ground_beta", beta_json(plan.regions.ground_beta)},
           {"psi", plan.retiming.psi},

@@ -80,9 +80,10 @@ struct PlanOptions {
   // URDF velocity limit, make_plan slows the whole plan by a uniform time scale
   // s >= 1 (every time x s: velocities / s, accelerations / s^2, forces
   // re-solved) up to this; beyond it the plan is refused. 2 (a 3 s tumble in at
-  // most 6 s): the campaign's refusals needed 1.01-1.8; slower than that the
-  // box creeps through its critical point where the plan's forces hold it
-  // nearly unstable for twice as long, and the run's time budget doubles.
+  // most 6 s): of 400 random targets the velocity refusals that slowing cures
+  // needed 1.03-1.12, the others (IK jumps of 13-20 rad/s) are not cured at 2
+  // either; slower still, the box lingers near its critical point, where the
+  // plan holds it balanced, and a run's time budget grows with s.
   double max_time_scale = 2.0;
 };
 
