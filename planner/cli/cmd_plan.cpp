@@ -116,7 +116,7 @@ Runner add_plan_command(CLI::App& app) {
   cmd->add_option("--preload-n", a->options.preload_n, "Least normal force of every active hand, N")
       ->check(CLI::Range(0.0, 100.0))->capture_default_str();
   cmd->add_option("--max-time-scale", a->options.max_time_scale,
-                  "Largest uniform slow-down (>= 1) of a plan whose joints would exceed their velocity limits")
+                  "Largest uniform slow-down of a plan whose joints would exceed their velocity limits (dimensionless, >= 1)")
       ->check(CLI::Range(1.0, 10.0))->capture_default_str();
   cmd->add_flag("--arm-clearance,!--no-arm-clearance", a->options.arm_clearance,
                 "IK keeps the arms 1 cm out of the box (default on)");
