@@ -133,7 +133,7 @@ bool is_active(const DemoContact& c, double t) { return t >= c.t_on && t <= c.t_
 // for the inverse dynamics to turn into a torque spike). The plan starts and
 // ends at rest, so an approach that would begin before t = 0 (or a retreat
 // that would end after the plan's end, t_end) is squeezed into the time there
-// is: the hand stands at its full stand-off, still, at t = 0. Why: with the
+// is: the hand stands still at t = 0, as far off as that time allows. Why: with the
 // approach cut off at t = 0 the plan's first sample had the hand already
 // moving (l_wrist_pitch 2.7 rad/s, waist_roll 1.0 rad/s on a 0.30 x 0.50 m
 // box with the tall-push-press strategy, press active from 0.3 s), and the
@@ -146,8 +146,11 @@ double standoff(const DemoContact& c, double t, double t_end, const PlanOptions&
   const double room = before ? c.t_on : t_end - c.t_off;  // time between the plan's end and the window
   const double span = std::min(o.approach_time_s, room);
   if (gap <= 0.0 || span < 0.25 * o.approach_time_s) return 0.0;
+  // The stand-off shrinks with the time (clearance x span / approach time), so
+  // a squeezed approach is no faster than a full one: squeezing the full 6 cm
+  // into 0.27 s made l_shoulder_yaw need 6.0 rad/s (limit 5).
   const double s = std::clamp(gap / span, 0.0, 1.0);
-  return o.approach_clearance_m * s * s * s * (10 + s * (6 * s - 15));
+  return o.approach_clearance_m * (span / o.approach_time_s) * s * s * s * (10 + s * (6 * s - 15));
 }
 
 // The box rotated by theta as outward half-spaces (n, d) in the world, n.x <= d

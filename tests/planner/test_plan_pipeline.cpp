@@ -170,7 +170,7 @@ TEST(PlanPipeline, PreloadKeepsEveryActiveHandPressingAfterItsRamp) {
 
 TEST(PlanPipeline, TooFastForAJointIsSlowedByAUniformTimeScale) {
   // A 0.354 x 0.604 m, 6.3 kg box (mu_hand 0.53) from the random campaign:
-  // at the demonstration's pace l_shoulder_yaw needs 5.53 rad/s (limit 5).
+  // at the demonstration's pace l_shoulder_yaw needs 5.43 rad/s (limit 5).
   Target box;
   box.object.shape = make_object({{0, 0}, {0.3542, 0}, {0.3542, 0.6037}, {0, 0.6037}}, std::nullopt);
   box.object.mass = 6.3;
@@ -196,7 +196,7 @@ TEST(PlanPipeline, TooFastForAJointIsSlowedByAUniformTimeScale) {
     FAIL() << "planned beyond --max-time-scale";
   } catch (const PlanError& e) {
     EXPECT_EQ(e.check(), "joint velocity");
-    EXPECT_NE(std::string(e.what()).find("l_shoulder_yaw needs 5.5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("l_shoulder_yaw needs 5.4"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("(limit 5)"), std::string::npos) << e.what();
   }
 }
