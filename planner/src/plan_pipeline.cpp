@@ -50,7 +50,12 @@ void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, do
   tr.preload_scale.clear();
   tr.mu_hand = mu;
   tr.mu_ground = mu_ground;
-  std::vector<double> since(tr.points.size(), -1.0);  // activation time per contact (< 0: inactive)
+  // Activation time per contact; NaN while inactive. (A time < 0 meant
+  // "inactive" before, and a contact active from the start was given one, so
+  // its ramp restarted at the second sample: the push got its full preload at
+  // t = 0, almost none at t = 0.01 s, then rose again.)
+  const double kInactive = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> since(tr.points.size(), kInactive);
   for (size_t k = 0; k < tr.t.size(); ++k) {
     ForceProblem fp;
     fp.object = tr.object;
@@ -67,8 +72,8 @@ void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, do
     }
     for (size_t c = 0; c < tr.points.size(); ++c) {
       const bool on = tr.active[k][c];
-      if (!on) since[c] = -1.0;
-      else if (since[c] < 0) since[c] = k == 0 ? tr.t[k] - preload_ramp : tr.t[k];  // active from the start: no ramp
+      if (!on) since[c] = kInactive;
+      else if (std::isnan(since[c])) since[c] = k == 0 ? tr.t[k] - preload_ramp : tr.t[k];  // active from the start: no ramp
       double pre = preload;
       if (on && preload_ramp > 0) {
         const double s = std::clamp((tr.t[k] - since[c]) / preload_ramp, 0.0, 1.0);
