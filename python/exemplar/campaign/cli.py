@@ -26,7 +26,7 @@ import time
 from exemplar.campaign import distribution, runner, summary
 from exemplar.paths import ROOT
 
-DEFAULT_DEMO = ROOT / "data" / "demonstration.json"
+DEFAULT_DEMO = ROOT / "data" / "strategies"
 CAMPAIGN_FORMAT = "exemplar-campaign"
 SAME = ("seed", "demo", "ranges")  # what a resumed campaign must share with the one in its folder
 
@@ -46,6 +46,9 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--timeout-s", type=float, default=300.0, help="s per run before its processes are killed")
     ap.add_argument("--isolation", choices=("auto", "netns", "url"),
                     help="passed to exemplar.run when it has that flag (else an error); default: exemplar.run's own")
+    ap.add_argument("--record", choices=("all", "truth"), default="truth",
+                    help="passed to exemplar.run: truth (default) records the simulator's truth only, 0.67x the CPU of "
+                         "all, which also runs lcm-logger on every channel (rerun one object with --only I --record all)")
     ap.add_argument("--run-arg", action="append", default=[], help="extra argument for every exemplar.run (repeat)")
     ap.add_argument("--only", help="comma-separated object indices: (re)run only these")
     ap.add_argument("--retry-errors", action="store_true", help="also rerun the runs whose verdict was error")
@@ -158,7 +161,7 @@ def main(argv=None) -> int:
     if not pathlib.Path(args.demo).exists():
         print(f"exemplar.campaign: {args.demo}: no such file or folder", file=sys.stderr)
         return 2
-    run_args = list(args.run_arg)
+    run_args = ["--record", args.record] + list(args.run_arg)
     if args.isolation:
         if not run_has_isolation():
             print("exemplar.campaign: --isolation: this exemplar.run has no --isolation flag", file=sys.stderr)
