@@ -313,6 +313,8 @@ void plan_stage::arm_motion(const PlanInputs& in, const PlanOptions& opt, Plan& 
   IkOptions ik_options;
   ik_options.posture = home;
   ik_options.w_carry = opt.carry_weight;
+  ik_options.max_step_s = opt.ik_max_step_speeds / opt.rate_hz;
+  ik_options.clearance_floor = std::min(opt.arm_clearance_floor_m, ik_options.arm_clearance);
   if (opt.arm_clearance) ik_options.waist_factor = opt.arm_clearance_waist_factor;
   std::vector<Eigen::VectorXd> qs;
   try {

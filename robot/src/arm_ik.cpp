@@ -10,7 +10,16 @@
 // by the reference's own motion. Analytic gradients (the hand Jacobians),
 // warm-started from q_pred. A sample that fails is retried from the closest
 // reachable pose; if no pose brings the hands within tolerance, IkError names
-// the sample.
+// the sample. With IkOptions::max_step_s, a sample whose solution would jump
+// (more than that many seconds of any joint's top speed in one sample), or
+// would only reach by leaving the arm clearance, is solved again inside that
+// step bound from the previous sample (continuation: the targets sub-sampled
+// between the two samples, the clearance relaxed step by step to its floor),
+// so that the trajectory stays on one solution branch; where none is found
+// IkError says which constraint ends the branch. Why: the closest reachable
+// pose ignores the clearance, so a sample that could not keep it drifted
+// along the box for a while and then the full problem, solved from there,
+// snapped to another branch (0.48 rad of waist yaw in one 10 ms sample).
 #include "exemplar/robot/arm_ik.hpp"
 
 #include <Eigen/Geometry>
@@ -70,6 +79,7 @@ struct Problem {
   const RobotModel* robot = nullptr;
   const IkOptions* opt = nullptr;
   Eigen::VectorXd ref, prev, pred, wp, lo, hi, zone;
+  Eigen::VectorXd blo, bhi;                // the solve's box if set (a step bound inside lo, hi)
   std::vector<Hand> hands;                 // active hands, constraint order
   std::vector<Eigen::Vector3d> targets;    // per active hand
   double w_smooth = 0, w_accel = 0;
@@ -185,9 +195,11 @@ void clearance_constraints(unsigned m, double* result, unsigned n, const double*
 // Runs SLSQP from x0 (clamped into the bounds); returns the final point.
 Eigen::VectorXd run(Problem& p, const Eigen::VectorXd& x0, int max_evaluations) {
   const unsigned n = static_cast<unsigned>(x0.size());
+  const Eigen::VectorXd& lo = p.blo.size() ? p.blo : p.lo;
+  const Eigen::VectorXd& hi = p.bhi.size() ? p.bhi : p.hi;
   nlopt::opt opt(nlopt::LD_SLSQP, n);
-  opt.set_lower_bounds(std::vector<double>(p.lo.data(), p.lo.data() + n));
-  opt.set_upper_bounds(std::vector<double>(p.hi.data(), p.hi.data() + n));
+  opt.set_lower_bounds(std::vector<double>(lo.data(), lo.data() + n));
+  opt.set_upper_bounds(std::vector<double>(hi.data(), hi.data() + n));
   opt.set_min_objective(objective, &p);
   if (!p.reach_only && !p.hands.empty())
     opt.add_equality_mconstraint(constraints, &p, std::vector<double>(3 * p.hands.size(), 1e-7));
@@ -197,7 +209,7 @@ Eigen::VectorXd run(Problem& p, const Eigen::VectorXd& x0, int max_evaluations) 
   opt.set_ftol_abs(1e-14);
   opt.set_maxeval(max_evaluations);
   std::vector<double> x(n);
-  for (unsigned i = 0; i < n; ++i) x[i] = std::clamp(x0(i), p.lo(i), p.hi(i));
+  for (unsigned i = 0; i < n; ++i) x[i] = std::clamp(x0(i), lo(i), hi(i));
   double f = 0;
   try {
     opt.optimize(x, f);
@@ -238,8 +250,8 @@ double arm_clearance(const RobotModel& robot, const Eigen::VectorXd& q, const st
   return c;
 }
 
-IkError::IkError(size_t sample_, Hand hand_, double distance_, const std::string& what)
-    : std::runtime_error(what), sample(sample_), hand(hand_), distance(distance_) {}
+IkError::IkError(size_t sample_, Hand hand_, double distance_, const std::string& what, std::string reason_)
+    : std::runtime_error(what), sample(sample_), hand(hand_), distance(distance_), reason(std::move(reason_)) {}
 
 ArmIk::ArmIk(const RobotModel& robot, IkOptions options) : robot_(robot), options_(std::move(options)) {}
 
@@ -274,9 +286,150 @@ std::vector<Eigen::VectorXd> ArmIk::solve(const std::vector<HandTargets>& target
   // A capsule further than this from its clearance at the warm start is left
   // out of the sample's problem (checked after the solve).
   constexpr double kWatch = 0.08;
-
   std::vector<Eigen::VectorXd> out;
   out.reserve(targets.size());
+  constexpr double kClearanceSlack = 2e-4;  // m an accepted solve may fall short of its clearance
+
+  // Continuity (IkOptions::max_step_s): the largest step per sample, per joint.
+  Eigen::VectorXd step(n);
+  for (Eigen::Index i = 0; i < n; ++i) step(i) = options_.max_step_s * robot_.joints()[static_cast<size_t>(i)].velocity;
+  auto box_around = [&](const Eigen::VectorXd& from) {
+    p.blo = (from - step).cwiseMax(p.lo);
+    p.bhi = (from + step).cwiseMin(p.hi);
+  };
+  auto clearance_of = [&](const Eigen::VectorXd& q, size_t* which) {
+    double c = std::numeric_limits<double>::infinity();
+    if (!p.planes || p.planes->empty()) return c;
+    for (size_t a = 0; a < p.arms.size(); ++a) {
+      const double ca = capsule_clearance(robot_, p.arms[a], q, *p.planes);
+      if (ca < c) c = ca, *which = a;
+    }
+    return c;
+  };
+  // Hands on their targets and every capsule clear of the obstacle by `clearance`.
+  auto good = [&](const Eigen::VectorXd& q, double clearance) {
+    size_t a = 0;
+    return finite(q) && worst(p, q).first <= options_.tolerance && clearance_of(q, &a) >= clearance - kClearanceSlack;
+  };
+  auto joint_list = [&](const std::vector<size_t>& js) {
+    std::string s;
+    for (size_t i = 0; i < js.size(); ++i) s += (i ? ", " : "") + robot_.joints()[js[i]].name;
+    return s;
+  };
+
+  // The clearance kept at the last sample: relaxed by a continuation, it comes
+  // back by kRecover per sample (at once it would be a jump of its own).
+  constexpr double kRecover = 5e-4;  // m
+  // A continuation takes at once a solution that moves at most this fraction
+  // of the step bound; otherwise the gentlest step found over the clearances
+  // (a higher clearance can be kept only by hurrying round a fold of its branch).
+  constexpr double kGentle = 0.25;
+  double clearance_now = options_.arm_clearance;
+  // Sample k within the step bound around sample k-1 (see the file comment);
+  // p holds sample k's problem. Throws IkError if no continuous solution is found.
+  auto continuation = [&](size_t k, const Eigen::VectorXd& x0, int evals) -> Eigen::VectorXd {
+    const Eigen::VectorXd& q0 = out[k - 1];
+    const HandTargets& a = targets[k - 1];
+    const HandTargets& b = targets[k];
+    const bool same_hands = a.right_active == b.right_active && a.left_active == b.left_active &&
+                            a.obstacle.size() == b.obstacle.size();
+    const std::vector<Eigen::Vector3d> goal = p.targets;
+    const std::vector<Eigen::Vector4d>* planes = p.planes;
+    const std::vector<size_t> watched = p.watched;
+    const double full = p.clearance;
+    // Clearances tried, from this sample's down: the last sample's, then down to the floor.
+    std::vector<double> ladder{full};
+    if (planes && !planes->empty())
+      for (double c : {full - kRecover, 0.5 * (full + options_.clearance_floor), options_.clearance_floor})
+        if (c < ladder.back() - 1e-9 && c >= options_.clearance_floor - 1e-9) ladder.push_back(c);
+    std::vector<Eigen::Vector4d> mid;
+    constexpr int kSubsteps = 4;
+    // A level whose solution moves at most this fraction of the step bound is
+    // taken at once; otherwise the gentlest step found over the levels (a
+    // higher clearance can be kept only by hurrying round a fold of its branch).
+    Eigen::VectorXd best;
+    double best_clearance = full;
+    double best_ratio = std::numeric_limits<double>::infinity();
+    box_around(q0);
+    for (double c : ladder) {
+      Eigen::VectorXd found;
+      p.clearance = c;
+      p.watched.resize(p.arms.size());
+      for (size_t i = 0; i < p.arms.size(); ++i) p.watched[i] = i;
+      for (const Eigen::VectorXd& start : {x0, q0}) {
+        const Eigen::VectorXd q = run(p, start, 4 * evals);
+        if (good(q, c)) {
+          found = q;
+          break;
+        }
+      }
+      if (found.size() == 0 && same_hands) {
+        // Sub-sampled: the targets (and the obstacle) moved from sample k-1's
+        // to k's in small steps, each solve starting from the last.
+        Eigen::VectorXd cur = q0;
+        bool ok = true;
+        for (int i = 1; i <= kSubsteps && ok; ++i) {
+          const double s = static_cast<double>(i) / kSubsteps;
+          size_t h = 0;
+          if (a.right_active) p.targets[h] = (1 - s) * a.right + s * b.right, ++h;
+          if (a.left_active) p.targets[h] = (1 - s) * a.left + s * b.left, ++h;
+          if (planes && !planes->empty()) {
+            mid.resize(planes->size());
+            for (size_t f = 0; f < mid.size(); ++f) {
+              const Eigen::Vector3d nf = ((1 - s) * a.obstacle[f].head<3>() + s * b.obstacle[f].head<3>()).normalized();
+              mid[f] << nf, (1 - s) * a.obstacle[f](3) + s * b.obstacle[f](3);
+            }
+            p.planes = &mid;
+          }
+          cur = run(p, cur, 4 * evals);
+          ok = good(cur, c);
+        }
+        p.targets = goal;
+        p.planes = planes;
+        if (ok) found = cur;
+      }
+      if (found.size() == 0) continue;
+      const double ratio = (found - q0).cwiseAbs().cwiseQuotient(step).maxCoeff();
+      if (ratio < best_ratio) best = found, best_ratio = ratio, best_clearance = c;
+      if (ratio <= kGentle) break;
+    }
+    p.clearance = full;
+    if (best.size()) {
+      clearance_now = best_clearance;
+      return best;
+    }
+    p.watched = watched;
+    // None: the closest continuous pose that reaches says which constraint ends the branch.
+    p.reach_only = true;
+    const Eigen::VectorXd reach = run(p, q0, 4 * evals);
+    p.reach_only = false;
+    const auto [d, h] = worst(p, reach);
+    char text[320];
+    if (d > options_.tolerance || !finite(reach)) {
+      std::vector<size_t> at_limit, at_step;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        if (reach(i) <= p.lo(i) + 1e-4 || reach(i) >= p.hi(i) - 1e-4) at_limit.push_back(static_cast<size_t>(i));
+        else if (reach(i) <= p.blo(i) + 1e-6 || reach(i) >= p.bhi(i) - 1e-6) at_step.push_back(static_cast<size_t>(i));
+      }
+      if (!at_limit.empty()) {
+        std::snprintf(text, sizeof text, "IK joint limit at sample %zu: the %s hand stays %.0f mm from its contact point "
+                      "on a continuous motion, %s at %s limit", k, hand_name(h), d * 1000, joint_list(at_limit).c_str(),
+                      at_limit.size() > 1 ? "their" : "its");
+        throw IkError(k, h, d, text, "joint limit");
+      }
+      std::snprintf(text, sizeof text, "IK discontinuous at sample %zu: the %s hand reaches its contact point only by "
+                    "a jump (a continuous motion stays %.0f mm from it; %s at %.3g s of top speed per sample)", k,
+                    hand_name(h), d * 1000, joint_list(at_step).c_str(), options_.max_step_s);
+      throw IkError(k, h, d, text, "continuity");
+    }
+    size_t arm = 0;
+    const double c = clearance_of(reach, &arm);
+    std::snprintf(text, sizeof text, "IK clearance at sample %zu: the %s cannot keep %.0f mm from the box on a "
+                  "continuous motion (the closest pose that reaches is %.1f mm %s it)", k, p.arms[arm].link.c_str(),
+                  options_.clearance_floor * 1000, std::abs(c) * 1000, c < 0 ? "into" : "from");
+    throw IkError(k, h, 0.0, text, "clearance");
+  };
+
   // Per hand: its axis and the box rotation at its first carried sample.
   struct Carry {
     bool started = false;
@@ -329,6 +482,8 @@ std::vector<Eigen::VectorXd> ArmIk::solve(const std::vector<HandTargets>& target
     // Start from the extrapolation: nearly feasible and nearly optimal.
     const Eigen::VectorXd x0 = clamp(p.pred);
     p.planes = &targets[k].obstacle;
+    p.clearance = std::min(options_.arm_clearance, clearance_now + kRecover);
+    clearance_now = p.clearance;
     p.watched = near_capsules(p, x0, kWatch);
     Eigen::VectorXd q = run(p, x0, evals);
     if (!finite(q) || worst(p, q).first > options_.tolerance) {
@@ -353,6 +508,13 @@ std::vector<Eigen::VectorXd> ArmIk::solve(const std::vector<HandTargets>& target
       q = run(p, reach, 4 * options_.max_evaluations);
       if (!finite(q) || worst(p, q).first > options_.tolerance) q = reach;
     }
+    const bool bounded = k > 0 && options_.max_step_s > 0;
+    // While the clearance comes back from a relaxation, only a gentle step is
+    // taken as is (a hurried one is the branch folding again).
+    const double allowed = p.clearance < options_.arm_clearance ? kGentle : 1.0;
+    if (bounded && !(good(q, p.clearance) && (q - out[k - 1]).cwiseAbs().cwiseQuotient(step).maxCoeff() <= allowed + 1e-9))
+      q = continuation(k, x0, evals);
+    if (bounded) box_around(out[k - 1]);
     // A capsule left out that came too close: solve again with every capsule.
     if (p.watched.size() < p.arms.size() && finite(q)) {
       const std::vector<size_t> near = near_capsules(p, q, 0.0);
@@ -365,6 +527,8 @@ std::vector<Eigen::VectorXd> ArmIk::solve(const std::vector<HandTargets>& target
         if (finite(q2) && worst(p, q2).first <= options_.tolerance) q = q2;
       }
     }
+    p.blo.resize(0);
+    p.bhi.resize(0);
     for (Hand h : {Hand::Right, Hand::Left}) {
       Carry& c = carry[static_cast<int>(h)];
       if ((h == Hand::Right ? targets[k].right_carried : targets[k].left_carried) && !c.started) {

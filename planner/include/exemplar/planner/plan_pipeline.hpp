@@ -49,6 +49,15 @@ struct PlanOptions {
   // yaw reaches the soft limit zone (0.53 rad mid-tumble on box-30x52) and can
   // no longer follow a demonstrator's waist.
   double arm_clearance_waist_factor = 10.0;
+  // IK continuity (IkOptions::max_step_s = ik_max_step_speeds / rate_hz): no
+  // joint moves more than this many times its velocity limit in one sample.
+  // A solve that would is redone on the previous sample's branch, with the arm
+  // clearance relaxed down to arm_clearance_floor_m, or the IK refuses naming
+  // the constraint that ends the branch. Without it the IK jumped between
+  // branches (a demonstration on a 0.26 x 0.52 box: 0.48 rad of waist yaw in
+  // one 10 ms sample, refused as "waist_yaw needs 48 rad/s").
+  double ik_max_step_speeds = 4.0;
+  double arm_clearance_floor_m = 0.005;
   // Least normal force of every active hand in the plan. With 0 (the pure
   // optimum) a contact whose force the optimum leaves at zero is not touched:
   // in closed loop the press hand met the box 0.5 s late, and the push hand

@@ -46,15 +46,28 @@ struct IkOptions {
   int capsule_points = 5;       // points checked along each capsule's axis (ends included)
   double w_carry = 20.0;        // |R m - n|^2 for a carried hand's normal misalignment (HandTargets)
   Eigen::VectorXd posture;      // reference when no trajectory is given; empty: robot.home()
+  // Continuity: no joint moves more than max_step_s x its velocity limit from
+  // one sample to the next (rad; 0: unbounded). A solve that would jump
+  // further (to another solution branch, which the next stage reads as a
+  // joint velocity far above any physical motion) is redone within that
+  // bound, from the previous sample, with the targets sub-sampled, and with
+  // the arm clearance relaxed down to clearance_floor (m) where the arms
+  // cannot keep the full clearance on a continuous motion; if no continuous
+  // solution is found, IkError names why (reason: "clearance", "joint limit",
+  // "continuity").
+  double max_step_s = 0.0;
+  double clearance_floor = 0.0;
 };
 
-// Thrown when some active hand cannot get within tolerance of its target.
+// Thrown when some active hand cannot get within tolerance of its target, or
+// (IkOptions::max_step_s) cannot on a continuous motion.
 class IkError : public std::runtime_error {
  public:
-  IkError(size_t sample, Hand hand, double distance, const std::string& what);
+  IkError(size_t sample, Hand hand, double distance, const std::string& what, std::string reason = "reach");
   size_t sample;    // index into the targets
   Hand hand;        // the hand furthest from its target
-  double distance;  // its best distance found (m)
+  double distance;  // its best distance found (m); 0 if the hands reach but the arms do not clear the box
+  std::string reason;  // "reach", "clearance", "joint limit" or "continuity"
 };
 
 // The arms' clearance from an obstacle (HandTargets::obstacle) at q: over
