@@ -357,7 +357,7 @@ std::vector<Eigen::VectorXd> ArmIk::solve(const std::vector<HandTargets>& target
       p.watched.resize(p.arms.size());
       for (size_t i = 0; i < p.arms.size(); ++i) p.watched[i] = i;
       for (const Eigen::VectorXd& start : {x0, q0}) {
-        const Eigen::VectorXd q = run(p, start, 4 * evals);
+        const Eigen::VectorXd q = run(p, start, evals);
         if (good(q, c)) {
           found = q;
           break;
@@ -381,7 +381,7 @@ std::vector<Eigen::VectorXd> ArmIk::solve(const std::vector<HandTargets>& target
             }
             p.planes = &mid;
           }
-          cur = run(p, cur, 4 * evals);
+          cur = run(p, cur, evals);
           ok = good(cur, c);
         }
         p.targets = goal;
