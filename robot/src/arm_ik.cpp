@@ -529,6 +529,21 @@ std::vector<Eigen::VectorXd> ArmIk::solve(const std::vector<HandTargets>& target
     }
     p.blo.resize(0);
     p.bhi.resize(0);
+    // The first sample has no branch to keep yet: if its solve could not
+    // clear the box (the closest reachable pose was kept), try other starts,
+    // so that the trajectory does not begin inside the box and jump out of it.
+    if (k == 0 && options_.max_step_s > 0 && !good(q, p.clearance)) {
+      p.watched.resize(p.arms.size());
+      for (size_t c = 0; c < p.arms.size(); ++c) p.watched[c] = c;
+      double best = std::numeric_limits<double>::infinity();
+      for (int s = 1; s <= 16; ++s) {
+        Eigen::VectorXd x = p.ref;
+        for (Eigen::Index i = 0; i < n; ++i) x(i) += 0.6 * std::sin(1.7 * s * static_cast<double>(i + 1) + s);
+        const Eigen::VectorXd qs = run(p, clamp(x), evals);
+        const double cost = (p.wp.array() * (qs - p.ref).array().square()).sum();
+        if (good(qs, p.clearance) && cost < best) best = cost, q = qs;
+      }
+    }
     for (Hand h : {Hand::Right, Hand::Left}) {
       Carry& c = carry[static_cast<int>(h)];
       if ((h == Hand::Right ? targets[k].right_carried : targets[k].left_carried) && !c.started) {
