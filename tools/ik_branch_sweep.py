@@ -100,6 +100,8 @@ def one(binary: str, demo_path: str, index: int, target: dict) -> dict:
         reason = refusal.split(":", 1)[0] if refusal else ("planned" if rc == 0 else f"exit {rc}")
         if rc == 2 and refusal.startswith("example:"):
             reason = "example (demonstration not one task)"
+        elif rc == 2 and refusal.startswith(str(tpath)):
+            reason = "target rejected"  # e.g. a hull vertex the parser finds not convex
         if reason == "ik":
             m = re.match(r"ik: IK (unreachable|clearance|joint limit|discontinuous)", refusal)
             reason = "ik " + (m.group(1) if m else "other")
@@ -116,7 +118,7 @@ def one(binary: str, demo_path: str, index: int, target: dict) -> dict:
             # branches keeps its size in rad per sample (its "velocity" does not
             # halve), or vanishes with the finer sampling (the slow plan passes
             # although halving would not have brought it under the limit).
-            if sm:
+            if sm and sm.group(1) == joint:
                 speed = 0.35 * v <= v_slow <= 0.7 * v
             else:
                 speed = v <= 2.0 * limit
