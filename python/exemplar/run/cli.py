@@ -1,11 +1,16 @@
-"""python -m exemplar.run: one demonstration, one target, one scenario, the whole loop.
+"""python -m exemplar.run: one demonstration (or a strategy library), one target, one scenario, the whole loop.
 
-    python -m exemplar.run DEMO.json TARGET.json [--scenario S.json] [--out DIR] [--realtime] [--transport can]
+    python -m exemplar.run DEMO TARGET.json [--scenario S.json] [--out DIR] [--realtime] [--transport can]
+
+DEMO is a demonstration JSON or a strategy library (a library.json or its
+folder, docs/strategy-library.md): the planner plans with every strategy and
+runs the one with the largest region margin.
 
 The sequence (exemplar.run.sequence) plans, starts the firmware and the
 simulator, perceives the box, uploads the plan, ARMs, STARTs, waits for DONE
-and judges the run from the simulator's truth; over LCM (default: the parts in
-a private network namespace, LCM multicast on loopback, lcm-logger; the
+and judges the run from the simulator's truth; over LCM (default: the parts isolated
+from other runs, --isolation: a private network namespace where available,
+else an LCM URL and port of the run's own; lcm-logger; the
 firmware in lockstep, or on its own 1 kHz timer with --realtime) or over
 SocketCAN (--transport can: five CAN FD buses, inside tests/vcan/run.sh).
 
@@ -21,7 +26,8 @@ from exemplar.paths import ROOT
 
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m exemplar.run", allow_abbrev=False, description=__doc__.split("\n\n")[0])
-    ap.add_argument("demo", help="demonstration JSON (docs/demonstration-format.md)")
+    ap.add_argument("demo", help="demonstration JSON (docs/demonstration-format.md), or a strategy library: "
+                                 "library.json or its folder (docs/strategy-library.md)")
     ap.add_argument("target", help="target object JSON")
     ap.add_argument("--scenario", help="simulator scenario JSON (sim/README.md)")
     ap.add_argument("--out", default=str(ROOT / "out" / "run"), help="output folder")
@@ -39,6 +45,14 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--transport", choices=("lcm", "can"), default="lcm",
                     help="the firmware's link to the drives, vision and host: LCM, or SocketCAN (vcan0..4; "
                          "run it inside tests/vcan/run.sh where the kernel has no CAN)")
+    ap.add_argument("--isolation", choices=("auto", "netns", "url"), default="auto",
+                    help="how this run's LCM traffic is kept from other runs' (LCM only): netns, a private network "
+                         "namespace (needs root); url, an LCM URL and multicast port of its own, ttl=0 (any user); "
+                         "auto, netns where available, else url (docs/isolation.md)")
+    ap.add_argument("--record", choices=("all", "truth"), default="all",
+                    help="LCM only: all, lcm-logger records every channel into OUT/run.lcm (replay with lcm-logplayer); "
+                         "truth, the simulator writes only its sim_truth_t there and this process keeps the firmware's "
+                         "statuses: no logger reading every packet (for batches of trials; about 0.7 CPU s less a trial)")
     ap.add_argument("--lockstep-timeout-s", type=float, default=2.0,
                     help="s either side waits for the other in lockstep before stepping on its own (and faulting)")
     ap.add_argument("--no-plots", dest="plots", action="store_false",

@@ -1,5 +1,6 @@
-"""The closed loop's LCM bridge (exemplar.run.link): inside a private network
-namespace (LCM multicast on loopback only, exemplar.procs.netns), lcm-logger
+"""The closed loop's LCM bridge (exemplar.run.link): isolated from every other
+run (exemplar.procs.isolation, --isolation: a private network namespace where
+available, else an LCM URL and port of the run's own, ttl=0), lcm-logger
 records every channel into OUT/run.lcm; exemplar-fw (lockstep, or its own 1 kHz
 timer with --realtime) gets the plan over LCM chunks (exemplar.run.fw_upload);
 exemplar-sim starts at the plan's first posture; this process is the host on
@@ -10,13 +11,37 @@ Outputs: OUT/run.lcm, OUT/sim.log (the simulator's stderr), OUT/exemplar-fw-*.lo
 """
 from __future__ import annotations
 
+import os
 import subprocess
 
 from exemplar.paths import BIN
 from exemplar.procs.process import stop_processes, wait_quiet
-from exemplar.run.link import Link, Refused, RunError
+from exemplar.run.link import Link, Refused, RunError, log
 
 CH_SIM_TIMING = "EXEMPLAR_SIM_TIMING"
+
+# COST_BREAKDOWN (issue 12 item 7), shipped demonstration onto box-30x52, lockstep; CPU s of
+# each process of one trial (`python -m exemplar.run DEMO TARGET --no-plots`, utime+stime from
+# /proc/PID/stat), 3-4 runs each on this 2-core machine under a load of about 10; ranges:
+#                     exemplar-sim  host python  lcm-logger  exemplar-fw  exemplar-plan   total
+#   every process hears every packet (before)
+#                       1.46-2.21    1.19-1.88   0.61-0.88   0.41-0.69    0.43-0.62    4.3-6.4
+#   kernel channel filters (host: lcm_filter; fw, sim: lcm_channel_filter.h)
+#                       1.29-1.70    0.94-1.19   0.61-1.00   0.35-0.53    0.45-0.56    3.9-5.1
+#   and --record truth (no lcm-logger; the simulator writes run.lcm)
+#                       1.23         0.93        -           0.31         0.33         3.0
+#   and the truth decoded by numpy (judge.read_log: 0.49 -> 0.03 CPU s)
+#                       1.41-1.43    0.54-0.66   -           0.38-0.41    0.47-0.48    3.0
+# About 4 LCM messages go out per simulated ms (joint state, truth, joint command; telemetry
+# at 100 Hz, vision at 60 Hz) and each reached all four processes: a wake of LCM's receive
+# thread, its notify pipe and the caller's poll() per message, about 16 wakes a step for 2
+# wanted ones. `make bench` (python -m exemplar.run.bench --runs 3), same call, same load:
+# filters off 1477 steps/s = 0.50 of the simulator's in-process lockstep rate, 4.90 CPU s a
+# trial; filters on 1864 steps/s = 0.77, 3.91 CPU s. What is left is the physics (about 1.1
+# CPU s for 6000-7000 steps, of which the limp steps while the host perceives and plans,
+# and the 1.2 s of settling), the host's Python (0.4 s of imports, reading the log, judging)
+# and the planner (two plans).
+HOST_CHANNELS = ("EXEMPLAR_FW_STATUS", "EXEMPLAR_PLAN_ACK", "EXEMPLAR_BOX_STATE", CH_SIM_TIMING)
 
 
 class LcmLink(Link):
@@ -28,20 +53,39 @@ class LcmLink(Link):
 
     def __init__(self, args, out, wall0=None):
         super().__init__(args, out, wall0)
+        self.isolation_kind = None
         self.ns = self.fw = self.fw_link = self.observer = self.logger = self.sim = None
         self.sim_timing = None
 
     # -- the parts ----------------------------------------------------------------
+    def check(self) -> None:
+        """Which isolation this run gets (before planning: no plan is made for a run that cannot start)."""
+        from exemplar.procs.isolation import IsolationError, choose
+
+        try:
+            self.isolation_kind, _ = choose(getattr(self.args, "isolation", "auto"))
+        except IsolationError as e:
+            raise RunError(2, str(e))
+
     def start(self, first_posture) -> None:
-        from exemplar.procs.netns import LCM_URL, NetNamespace, lcm_tool
+        from exemplar.procs.isolation import IsolationError, isolate
+        from exemplar.procs.lcm_filter import only_channels
+        from exemplar.procs.netns import lcm_tool
         from exemplar.run.fw_upload import FirmwareLink, FirmwareProcess
         from exemplar.run.perceive import BoxObserver
 
         args, out = self.args, self.out
-        self.ns = ns = NetNamespace()
+        try:
+            self.ns = ns = isolate(self.isolation_kind or getattr(args, "isolation", "auto"))
+        except IsolationError as e:
+            raise RunError(2, str(e))
+        LCM_URL = ns.url
+        log(f"{ns.describe()}")
         self.log_path = out / "run.lcm"
-        self.logger = ns.popen([lcm_tool("lcm-logger"), "--lcm-url", LCM_URL, "-f", str(self.log_path)],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        self.record_truth_only = getattr(args, "record", "all") == "truth"
+        if not self.record_truth_only:
+            self.logger = ns.popen([lcm_tool("lcm-logger"), "--lcm-url", LCM_URL, "-f", str(self.log_path)],
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         # Lockstep waits long for the other side: a 100 ms stall of a process on
         # this shared machine made the simulator go limp mid-tumble in a trial.
         fw_args = ["--transport", "lcm", "--lcm-url", LCM_URL, "--quiet"] + \
@@ -52,12 +96,17 @@ class LcmLink(Link):
             self.fw_link = FirmwareLink(lc)
             self.observer = BoxObserver(lc)
             lc.subscribe(CH_SIM_TIMING, self._on_sim_timing)
+        if os.environ.get("EXEMPLAR_HOST_FILTER", "1") != "0":
+            # COST_BREAKDOWN (above): the host hears only what it waits for.
+            only_channels(lc, LCM_URL, HOST_CHANNELS)
         self.box_samples = self.observer.samples
         self.fw_link.wait_alive(timeout=5)
         sim_args = [str(BIN / "exemplar-sim"), "--lcm-url", LCM_URL, "--plan", str(first_posture),
                     "--target", str(args.target), "--brakes"] + \
             (["--fifo"] if args.realtime else
              ["--lockstep", "--command-timeout-s", str(args.lockstep_timeout_s)])
+        if self.record_truth_only:  # the simulator writes OUT/run.lcm itself (sim_truth_t only)
+            sim_args += ["--log-truth", str(self.log_path)]
         if args.scenario:
             sim_args += ["--scenario", str(args.scenario)]
         sim_args += list(args.sim_arg or ())
@@ -129,4 +178,6 @@ class LcmLink(Link):
         from exemplar.run.judge import read_log
 
         truth, statuses, logged_timing = read_log(self.out / "run.lcm")
+        if getattr(self, "record_truth_only", False):
+            statuses = list(self.fw_link.history)
         return truth, statuses, self.sim_timing or logged_timing
