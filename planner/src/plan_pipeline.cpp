@@ -390,6 +390,8 @@ void plan_stage::arm_motion(const PlanInputs& in, const PlanOptions& opt, Plan& 
   IkOptions ik_options;
   ik_options.posture = home;
   ik_options.w_carry = opt.carry_weight;
+  ik_options.max_step_s = opt.ik_max_step_speeds / opt.rate_hz;
+  ik_options.clearance_floor = std::min(opt.arm_clearance_floor_m, ik_options.arm_clearance);
   if (opt.arm_clearance) ik_options.waist_factor = opt.arm_clearance_waist_factor;
   if (const double s = plan.time_scale; s != 1.0) {
     // Slowed s times, a sample's step is 1/s of the unslowed one's (its
