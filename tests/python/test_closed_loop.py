@@ -77,7 +77,13 @@ def test_the_task_succeeds(repo_root, tmp_path, target):
     assert result["final_state"] == "DONE"
 
 
-@pytest.mark.parametrize("family", ["offset", "vision", "friction"])
+# offset and vision are in the slow tier: the fast tier's seeded campaign
+# (test_campaign.py) runs 20 objects with up to 8 cm / 10 deg of placement error
+# and vision noise; friction 20 % low is only here.
+SLOW = pytest.mark.slow
+
+
+@pytest.mark.parametrize("family", [pytest.param("offset", marks=SLOW), pytest.param("vision", marks=SLOW), "friction"])
 def test_robustness_nine_of_ten_seeded_trials(repo_root, tmp_path, family):
     r = subprocess.run([sys.executable, "-m", "exemplar.run.trials", str(repo_root / "data/demonstration.json"),
                         str(repo_root / "data/targets/box-30x52.json"), "--family", family, "--trials", "10",
