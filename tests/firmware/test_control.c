@@ -263,29 +263,50 @@ static void test_box_servo_compares_the_sample_with_the_plan_at_its_capture_time
     }
 }
 
-static void test_contact_feedforward_soft_start(void **state)
+static void test_guarded_close_in_armed(void **state)
 {
-    /* With a 10 ms ramp, 2.5 ms into the plan the contact term is a quarter of
-     * scale * tau_contact; the rest of the law is unchanged (test_running_step_by_hand). */
+    /* ARMED with a 10 ms approach and a 10 ms guarded close: no contact term
+     * during the move, then row 0's tau_contact (4) along a smoothstep (half at
+     * 5 ms: 2), START refused until the close is over, and RUNNING takes the
+     * contact term whole (scale * tau_contact) from its first step. */
     fw_t fw;
+    fw_config_t cfg;
     fw_joint_state_t js;
     fw_box_sample_t box;
     fw_outputs_t out;
-    int64_t now = 5 * TU_MS;
+    int j;
     (void)state;
-    tu_to_running(&fw, &now, &js, &box);
-    fw.cfg.contact_ramp_ns = 10 * TU_MS;
-    js.q[0] = 0.5f; js.qd[0] = 0.25f;
-    tu_step(&fw, now, &js, NULL, &out);
-    tu_step(&fw, now + 2500000, &js, NULL, &out);
-    {
-        const float qdes = 0.5f + 0.25f * 0.009765625f;
-        const float scale = out.terms.force_scale;
-        const float tau = 100.0f * (qdes - 0.5f) + 10.0f * (1.0f - 0.25f) + 2.0f + 0.25f * scale * 4.0f;
-        assert_float_equal(out.command.torque[0], tau, 1e-4f);
-    }
-    tu_step(&fw, now + 20 * TU_MS, &js, NULL, &out); /* past the ramp: whole */
+    tu_config(&cfg, TU_ID, TU_J);
+    cfg.contact_ramp_ns = 10 * TU_MS;
+    tu_init(&fw, &cfg);
+    tu_build(NULL, 11, NULL);
+    assert_int_equal(tu_upload(&fw, tu_plan, tu_plan_len, 1, 1024).status, FW_UPLOAD_COMPLETE);
+    assert_int_equal(tu_cmd(&fw, FW_CMD_LOAD), 0);
+    tu_joint_at_plan(&fw, &js, 0); /* at q(0): no PD term */
+    box.valid = 1;
+    box.theta = fw_plan_value(&fw.plan, FW_SLOT_BOX_THETA, 0);
+    box.capture_ns = 0;
+    tu_step(&fw, 0, &js, &box, &out);
+    assert_int_equal(tu_cmd(&fw, FW_CMD_ARM), 0);
+    tu_step(&fw, TU_MS, &js, NULL, &out);      /* t_armed */
+    tu_step(&fw, 6 * TU_MS, &js, NULL, &out);  /* mid move */
+    for (j = 0; j < TU_J; ++j) assert_float_equal(out.terms.tau_ff[j], 2.0f + (float)j, 1e-5f);
+    tu_step(&fw, 11 * TU_MS, &js, NULL, &out); /* the move is over: the close begins */
+    for (j = 0; j < TU_J; ++j) assert_float_equal(out.terms.tau_ff[j], 2.0f + (float)j, 1e-5f);
+    box.capture_ns = 16 * TU_MS;
+    tu_step(&fw, 16 * TU_MS, &js, &box, &out); /* half way: smoothstep(0.5) = 0.5 */
+    for (j = 0; j < TU_J; ++j) assert_float_equal(out.terms.tau_ff[j], 2.0f + (float)j + 2.0f, 1e-4f);
+    assert_int_equal(tu_cmd(&fw, FW_CMD_START), FW_REFUSE_APPROACH);
+    box.capture_ns = 21 * TU_MS;
+    tu_step(&fw, 21 * TU_MS, &js, &box, &out); /* closed */
+    for (j = 0; j < TU_J; ++j) assert_float_equal(out.terms.tau_ff[j], 2.0f + (float)j + 4.0f, 1e-5f);
+    assert_int_equal(tu_cmd(&fw, FW_CMD_START), 0);
+    tu_step(&fw, 22 * TU_MS, &js, NULL, &out); /* RUNNING, plan time 0: whole, no second ramp */
+    assert_int_equal(fw.state, FW_STATE_RUNNING);
     assert_float_equal(out.terms.tau_ff[0], 2.0f + out.terms.force_scale * 4.0f, 1e-4f);
+    assert_float_equal(fw_armed_contact(&cfg, 0), 0.0f, 0.0f);
+    assert_float_equal(fw_armed_contact(&cfg, 10 * TU_MS + 2500000), 0.15625f, 1e-6f); /* s = 1/4 */
+    assert_float_equal(fw_armed_contact(&cfg, 30 * TU_MS), 1.0f, 0.0f);
 }
 
 int main(void)
@@ -299,7 +320,7 @@ int main(void)
         cmocka_unit_test(test_joint_control),
         cmocka_unit_test(test_running_step_by_hand),
         cmocka_unit_test(test_box_servo_compares_the_sample_with_the_plan_at_its_capture_time),
-        cmocka_unit_test(test_contact_feedforward_soft_start),
+        cmocka_unit_test(test_guarded_close_in_armed),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -153,9 +153,9 @@ static void test_armed_approach_then_hold(void **state)
     assert_int_equal(tu_cmd(&fw, FW_CMD_ARM), 0);
     for (t = TU_MS; t <= 12 * TU_MS; t += TU_MS) tu_step(&fw, t, &js, NULL, &out);
     assert_int_equal(fw.state, FW_STATE_ARMED);
-    for (j = 0; j < TU_J; ++j) {
+    for (j = 0; j < TU_J; ++j) { /* past the approach, with no ramp (tu_config): row 0's contact term whole */
         assert_true(out.terms.q_des[j] == js.q[j]);
-        assert_float_equal(out.command.torque[j], 2.0f + (float)j, 1e-5f);
+        assert_float_equal(out.command.torque[j], 2.0f + (float)j + 4.0f, 1e-5f);
     }
     assert_int_equal(tu_cmd(&fw, FW_CMD_START), FW_REFUSE_NO_BOX_STATE);
     box.valid = 1; box.theta = 0.1f; box.capture_ns = 12 * TU_MS - 101 * TU_MS; /* too old */

@@ -13,7 +13,7 @@ void fw_config_default(fw_config_t *c, const fw_robot_t *robot)
     c->joint_stale_cycles = 3;
     c->box_stale_ns = 100000000;
     c->approach_ns = 1000000000;
-    c->contact_ramp_ns = 100000000;
+    c->contact_ramp_ns = 300000000;
     c->safe_ramp_ns = 1000000000;
     c->position_margin = 0.02f;
     c->velocity_factor = 1.5f;
@@ -89,7 +89,14 @@ static void entry_actions(fw_t *fw, int64_t now)
 }
 
 /* ARMED: a smoothstep from q_start to q(0) over approach_ns, then hold q(0);
- * inverse-dynamics feedforward of row 0, no contact forces. */
+ * inverse-dynamics feedforward of row 0. The contact feedforward of row 0
+ * (the contacts active at the plan's start) is 0 during the move and then
+ * rises over contact_ramp_ns along a smoothstep (fw_armed_contact): a guarded
+ * close. The hands end the move a few mm off the box (the hold's static error
+ * and the box pose as seen) and a force stepped in at START drove one across
+ * that gap into the box at 0.15 m/s (111 N for 1 ms on a 4.73 kg box against
+ * a 70 N bound); under a slowly rising force it closes at F'/k (mm/s) and
+ * START finds it pressing the plan's first forces, the box at rest. */
 static void armed_setpoint(const fw_t *fw, int64_t now, fw_setpoint_t *sp)
 {
     const float T = (float)fw->cfg.approach_ns * 1e-9f;
@@ -103,8 +110,17 @@ static void armed_setpoint(const fw_t *fw, int64_t now, fw_setpoint_t *sp)
         const float d = sp->q[j] - fw->q_start[j];
         sp->q[j] = fw->q_start[j] + d * h;
         sp->qd[j] = d * hd;
-        sp->tau_contact[j] = 0.0f;
     }
+}
+
+float fw_armed_contact(const fw_config_t *cfg, int64_t since_arm_ns)
+{
+    const int64_t t = since_arm_ns - cfg->approach_ns;
+    float s;
+    if (t <= 0) return 0.0f;
+    if (cfg->contact_ramp_ns <= 0 || t >= cfg->contact_ramp_ns) return 1.0f;
+    s = (float)t / (float)cfg->contact_ramp_ns;
+    return s * s * (3.0f - 2.0f * s);
 }
 
 void fw_step(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out)
@@ -179,13 +195,9 @@ void fw_step(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out)
             }
         }
         {
-            /* Soft start: the hands end the approach on the surface with no
-             * contact feedforward (ARMED); stepping it in at START made a hand
-             * that stood 1-2 mm off (vision noise in the plan's box pose) hit
-             * the box at 107 N in a seeded closed-loop trial. */
-            float contact = bs.scale;
-            if (fw->state == FW_STATE_RUNNING && fw->cfg.contact_ramp_ns > 0 && now - fw->state_t0_ns < fw->cfg.contact_ramp_ns)
-                contact *= (float)(now - fw->state_t0_ns) / (float)fw->cfg.contact_ramp_ns;
+            /* ARMED: the guarded close (armed_setpoint); RUNNING and DONE: the
+             * contact feedforward whole, scaled by the box servo. */
+            const float contact = fw->state == FW_STATE_ARMED ? fw_armed_contact(&fw->cfg, now - fw->state_t0_ns) : bs.scale;
             fw_joint_control(&fw->plan, &sp, fw->joint.q, fw->joint.qd, fw->gain_scale, contact, &jo);
         }
         if (jo.over_limit) faults |= FW_FAULT_TORQUE_LIMIT;

@@ -118,7 +118,8 @@ static int cmd_arm(fw_t *fw)
 static int cmd_start(fw_t *fw)
 {
     if (!fw_event_allowed(fw, FW_EVENT_START)) return FW_REFUSE_WRONG_STATE;
-    if (fw->entry_pending || fw->now_ns - fw->state_t0_ns < fw->cfg.approach_ns) return FW_REFUSE_APPROACH;
+    if (fw->entry_pending || fw->now_ns - fw->state_t0_ns < fw->cfg.approach_ns + fw->cfg.contact_ramp_ns)
+        return FW_REFUSE_APPROACH; /* the move to q(0) and the guarded close (fw.c armed_setpoint) */
     if (fw->box.samples == 0 || fw->now_ns - fw->box.capture_ns > fw->cfg.box_stale_ns) return FW_REFUSE_NO_BOX_STATE;
     return fw_transition(fw, FW_EVENT_START, 0u);
 }

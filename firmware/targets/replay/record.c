@@ -177,7 +177,7 @@ int main(int argc, char **argv)
     run_ns = fw_plan_duration_ns(&r.fw.plan);
     steps(&r, 50 * MS);
     step(&r, FW_CMD_ARM);
-    steps(&r, r.h.approach_ns + 20 * MS);
+    steps(&r, r.h.approach_ns + cfg.contact_ramp_ns + 20 * MS); /* the move to q(0), then the guarded close */
     step(&r, FW_CMD_START);
     steps(&r, run_ns + 2 * MS);
     fw_get_snapshot(&r.fw, &snap);

@@ -5,6 +5,7 @@ Exit status 2 (RunError) when no plan exists, 3 when the planner failed."""
 from __future__ import annotations
 
 import json
+import math
 import pathlib
 import subprocess
 
@@ -26,31 +27,66 @@ def make_plan(demo, target, out: pathlib.Path, extra=(), name="plan", report=Tru
     return json.loads((out / name / "summary.json").read_text()) if report else None
 
 
-def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float = 0.03) -> pathlib.Path:
+# Where the box may stand off the scene's expected place, and the plan for it
+# still hold (issue 12): the simulator's first posture must clear a box
+# anywhere in this range, both signs.
+PLACEMENT_ALONG_M = 0.08    # along the tumble direction (plane_x)
+PLACEMENT_ACROSS_M = 0.08   # across it (the tumble axis)
+PLACEMENT_YAW_RAD = math.radians(10.0)
+FIRST_POSTURE_GAP_M = 0.01  # and then this much air
+
+
+def first_posture_margin(contacts, vertices, depth: float) -> float:
+    """How far the first posture's hands of the contacts active at the start must stand off their
+    faces so that a box anywhere in the placement range is not inside them: the range along, plus
+    what the yaw moves a contact point along its face's normal (its lateral offset times sin yaw,
+    and its distance from the pivot times 1 - cos yaw), plus FIRST_POSTURE_GAP_M."""
+    reach = 0.0
+    for c in contacts:  # the pivot is one of the vertices: the farthest bounds its distance
+        lever = float(np.max(np.linalg.norm(vertices - np.array(c["point"], float), axis=1)))
+        reach = max(reach, 0.5 * depth * math.sin(PLACEMENT_YAW_RAD) + lever * (1 - math.cos(PLACEMENT_YAW_RAD)))
+    return PLACEMENT_ALONG_M + reach + FIRST_POSTURE_GAP_M
+
+
+def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None = None) -> pathlib.Path:
     """A plan whose first posture the simulated robot starts in before the box
     is seen: the plan for a box `margin` nearer than the scene expects it to
     the hands of the contacts active at the start (along those faces' outward
     normals), so its hands stand that far off the expected box and a box up to
-    that much nearer does not start inside a hand (measured: a 229 N shove
-    with the box 2 cm nearer and the plain plan's first posture). The
+    that much nearer does not start inside a hand. The margin covers the
+    placement range (first_posture_margin; measured: 3 cm, the old margin,
+    left the push hand 2.4 mm inside box-30x52 placed 4 cm along, 3 cm across,
+    yawed 6 deg, a 226 N shove for 0.8 s before the box was even seen). The
     firmware's ARM approach then brings the hands onto the box as seen."""
     make_plan(args.demo, args.target, out, plan_args + ["--scene", str(args.scene), "--no-plots"], name="nominal")
     summary = json.loads((out / "nominal" / "summary.json").read_text())
     vertices = np.array(json.loads((out / "nominal" / "regions.json").read_text())["target"]["vertices"], float)
     scene = json.loads(pathlib.Path(args.scene).read_text())
     starting = {c.name for c in demonstration.contacts(demonstration.read(args.demo)) if c.active_at_start}
+    if margin is None:
+        depth = float(json.loads(pathlib.Path(args.target).read_text())["object"]["depth"])
+        margin = first_posture_margin([c for c in summary["contacts"] if c["name"] in starting], vertices, depth)
     push = np.zeros(2)
     for c in summary["contacts"]:
         if c["name"] in starting:
             e = vertices[(c["edge"] + 1) % len(vertices)] - vertices[c["edge"]]
             push += np.array([e[1], -e[0]]) / np.linalg.norm(e)  # outward normal of a CCW polygon's edge
     push[1] = 0.0  # along the table only: the box stands on it
-    if np.linalg.norm(push) > 0:
-        push *= margin / np.linalg.norm(push)
-        scene["pivot"] = list(np.array(scene["pivot"]) + push[0] * np.array(scene["plane_x"]))
+    pivot = np.array(scene["pivot"], float)
     path = out / "scene-first-posture.json"
-    path.write_text(json.dumps(scene, indent=1) + "\n")
-    make_plan(args.demo, args.target, out, plan_args + ["--scene", str(path)], name="first-posture", report=False)
+    # Less air if the robot cannot take the posture that far out (the plan for
+    # the box as seen decides what it can do; this is only where it waits).
+    for m in (margin, 0.75 * margin, 0.5 * margin, min(margin, 0.03)):
+        if np.linalg.norm(push) > 0:
+            scene["pivot"] = list(pivot + m * np.sign(push[0]) * np.array(scene["plane_x"]))
+        path.write_text(json.dumps(scene, indent=1) + "\n")
+        try:
+            make_plan(args.demo, args.target, out, plan_args + ["--scene", str(path)], name="first-posture", report=False)
+            break
+        except RunError:
+            if m == min(margin, 0.03):
+                raise
+    log(f"  first posture: the hands of the starting contacts {m * 100:.1f} cm off the expected box")
     return out / "first-posture.bin"
 
 

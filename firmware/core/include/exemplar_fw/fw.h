@@ -30,7 +30,8 @@ typedef struct {
     int joint_stale_cycles;   /* fault when this many cycles pass without a new joint state (3) */
     int64_t box_stale_ns;     /* fault when the box sample is older than this (100 ms) */
     int64_t approach_ns;      /* ARMED: time to move from where the robot is to q(0) (1 s) */
-    int64_t contact_ramp_ns;  /* RUNNING: contact feedforward rises linearly over this from START (0.1 s) */
+    int64_t contact_ramp_ns;  /* ARMED, after approach_ns: row 0's contact feedforward rises over this (smoothstep,
+                                 0.3 s), the guarded close; START is refused until it has */
     int64_t safe_ramp_ns;     /* FAULT: hold torques ramp to 0 over this (1 s) */
     float position_margin;    /* rad: a joint is outside its limits beyond [lower - m, upper + m] (0.02) */
     float velocity_factor;    /* |qd| > factor * velocity limit is a fault (1.5) */
@@ -42,6 +43,10 @@ typedef struct {
 } fw_config_t;
 
 void fw_config_default(fw_config_t *c, const fw_robot_t *robot);
+
+/* ARMED's contact feedforward factor since_arm_ns after ARM: 0 during the move to q(0), then a
+ * smoothstep to 1 over contact_ramp_ns (the guarded close). */
+float fw_armed_contact(const fw_config_t *cfg, int64_t since_arm_ns);
 
 typedef struct {
     int64_t step;                /* the sender's step counter (answered in lockstep) */
