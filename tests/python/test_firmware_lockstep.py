@@ -38,7 +38,7 @@ def plan(plan_file):
 
 
 
-RAMP_NS = 100_000_000  # fw_config_t.contact_ramp_ns: the contact feedforward's soft start
+RAMP_NS = 300_000_000  # fw_config_t.contact_ramp_ns: ARMED's guarded close after the approach
 
 
 class Reference:
@@ -98,7 +98,10 @@ class Reference:
         h = s * s * (3 - 2 * s)
         hd = 0.0 if self.approach == 0 else 6 * s * (1 - s) / (self.approach * 1e-9)
         d = sp["q"] - q_start
-        sp["q"], sp["qd"], sp["tau_contact"] = q_start + d * h, d * hd, np.zeros_like(d)
+        sp["q"], sp["qd"] = q_start + d * h, d * hd
+        # the guarded close: row 0's contact term, 0 during the move, then a smoothstep over RAMP_NS
+        c = 0.0 if since_ns <= self.approach else min(1.0, (since_ns - self.approach) / RAMP_NS)
+        sp["tau_contact"] = sp["tau_contact"] * (c * c * (3 - 2 * c))
         return sp
 
     def running(self, t_ns):
@@ -207,8 +210,7 @@ def test_lockstep_torques_match_the_reference_controller(ns, plan, plan_file):
             wq, wqd = wiggle(k, J)
             q, qd = (rest, f32(np.zeros(J))) if (phase == "armed" and k == k_arm) else (f32(sp["q"] + wq),
                                                                                          f32(sp["qd"] + wqd))
-            ramp = 1.0 if phase == "armed" else min(1.0, (k - k_run) * MS / RAMP_NS)  # soft start of the contact forces
-            tau, over = ref.torque(sp, scale * ramp, q.astype(float), qd.astype(float))
+            tau, over = ref.torque(sp, scale, q.astype(float), qd.astype(float))
             assert not over, f"step {k}: the test's own state would exceed a limit"
             scales[k + 1] = (scale, tau_servo)
         cmd = peer.step(k, q, qd)
@@ -231,6 +233,9 @@ def test_lockstep_torques_match_the_reference_controller(ns, plan, plan_file):
             with pytest.raises(Exception, match="approach"):
                 link.command("start")  # the approach to q(0) takes 0.2 s
         elif phase == "armed" and k == k_arm + round(approach * 1000) + 10:
+            with pytest.raises(Exception, match="approach"):
+                link.command("start")  # the guarded close takes RAMP_NS more
+        elif phase == "armed" and k == k_arm + round(approach * 1000) + RAMP_NS // 1_000_000 + 10:
             assert link.command("start").state == State.RUNNING
             phase, k_run = "running", k
         elif phase == "running" and k == k_run + 3000 + 40:
@@ -271,8 +276,8 @@ def test_lockstep_torques_match_the_reference_controller(ns, plan, plan_file):
 
 
 def run_to_running(ns, plan, plan_file, *args):
-    """LOADED -> ARMED (no approach) -> RUNNING; returns (fw, link, peer, ref, k)."""
-    fw, link, lc = start(ns, plan_file, "--approach-s", 0, "--lockstep-timeout-s", 5, *args)
+    """LOADED -> ARMED (no approach, no guarded close) -> RUNNING; returns (fw, link, peer, ref, k)."""
+    fw, link, lc = start(ns, plan_file, "--approach-s", 0, "--contact-ramp-s", 0, "--lockstep-timeout-s", 5, *args)
     J = plan.joint_count
     peer = Peer(lc, J)
     q0 = f32(plan["q"][0])
@@ -349,7 +354,7 @@ def test_faults_put_the_loop_in_safe_mode(ns, plan, plan_file, defect, bit):
 
 
 def test_commands_refused_with_reasons(ns, plan, plan_file):
-    fw, link, lc = start(ns, plan_file, "--approach-s", 0)
+    fw, link, lc = start(ns, plan_file, "--approach-s", 0, "--contact-ramp-s", 0)
     peer = Peer(lc, plan.joint_count)
     from exemplar.run.fw_upload import CommandRefused
 

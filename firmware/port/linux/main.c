@@ -43,6 +43,7 @@ int main(int argc, char **argv)
     fw_config_default(&cfg, &robot);
     cfg.period_ns = (int64_t)(1e9 / opt.rate_hz + 0.5);
     cfg.approach_ns = (int64_t)(opt.approach_s * 1e9 + 0.5);
+    cfg.contact_ramp_ns = (int64_t)(opt.contact_ramp_s * 1e9 + 0.5);
     cfg.joint_stale_cycles = opt.joint_stale_cycles;
 
     memset(&sa, 0, sizeof sa);

@@ -40,6 +40,7 @@ static void usage(FILE *f)
             "                          file (default %s)\n"
             "  --joints N              the robot's actuated joints, a count (default %d)\n"
             "  --approach-s S          ARMED: seconds to move to the plan's first pose (default 1)\n"
+            "  --contact-ramp-s S      ARMED, then: seconds over which the first contact forces ramp in (default 0.3)\n"
             "  --joint-stale-cycles N  cycles in a row without a joint state that fault the\n"
             "                          loop, a count (default 3)\n"
             "  --lockstep-timeout-s S  lockstep: without a joint state for S seconds while\n"
@@ -72,6 +73,7 @@ int fw_parse_options(int argc, char **argv, fw_options_t *o)
     o->robot_urdf = EXEMPLAR_FW_DEFAULT_URDF;
     o->joints = EXEMPLAR_FW_ROBOT_JOINTS;
     o->approach_s = 1.0;
+    o->contact_ramp_s = 0.3;
     o->joint_stale_cycles = 3;
     o->lockstep_timeout_s = 0.5;
     o->can_ifs = "vcan0,vcan1,vcan2,vcan3,vcan4";
@@ -107,6 +109,9 @@ int fw_parse_options(int argc, char **argv, fw_options_t *o)
             ++i;
         } else if (!strcmp(a, "--approach-s")) {
             if (!number(a, next, 0.0, 60.0, &o->approach_s)) return 2;
+            ++i;
+        } else if (!strcmp(a, "--contact-ramp-s")) {
+            if (!number(a, next, 0.0, 10.0, &o->contact_ramp_s)) return 2;
             ++i;
         } else if (!strcmp(a, "--joint-stale-cycles")) {
             if (!number(a, next, 1.0, 1000.0, &v)) return 2;

@@ -13,6 +13,7 @@ typedef struct {
     const char *robot_urdf;     /* the robot identity is the CRC-32 of this file */
     int joints;                 /* the robot's actuated joints */
     double approach_s;          /* ARMED: time to reach q(0) */
+    double contact_ramp_s;      /* ARMED, then: the guarded close (row 0's contact forces ramp in) */
     int joint_stale_cycles;     /* cycles without a joint state that fault the loop (3) */
     double lockstep_timeout_s;  /* lockstep: no joint state this long while driving -> step on the timer */
     int realtime;               /* try SCHED_FIFO + mlockall */
