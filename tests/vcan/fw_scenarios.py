@@ -143,7 +143,7 @@ def run(host, out, plan_path, q0):
     plan = pathlib.Path(plan_path).read_bytes()
     # a step waits up to 5 s for its 17 FEEDBACK frames: on a loaded host a TCG vCPU can
     # stall for tenths of a second, and this run must have a joint state in every step
-    sc = Scenario(host, out, "run", ["--lockstep", "--approach-s", "0.2", "--can-step-timeout-s", "5"],
+    sc = Scenario(host, out, "run", ["--lockstep", "--approach-s", "0.2", "--contact-ramp-s", "0", "--can-step-timeout-s", "5"],
                   ["lockstep", "--q0", q0, "--junk-at", 50, "--stop-after-torque", RUN_TORQUE_STEPS])
     r = sc.rec
     r["cut"] = host.upload(plan, stop_after_frames=300)

@@ -46,6 +46,7 @@ from exemplar.run.link import Link, NoAnswer, Refused, RunError, log
 CAN_IF_DEFAULT = "vcan0,vcan1,vcan2,vcan3,vcan4"
 PERIOD_S = 1e-3  # exemplar-fw's default --rate-hz 1000: lockstep step k is at k ms of simulated time
 APPROACH_S = 1.0  # exemplar-fw's default --approach-s
+CONTACT_RAMP_S = 0.3  # and its --contact-ramp-s (ARMED's guarded close, after the approach)
 STATE_NAMES = {s.value: s.name for s in State}
 COMMANDS = {c.name.lower(): c.value for c in Cmd}
 
@@ -334,7 +335,8 @@ class CanLink(Link):
         return up
 
     def wait_approach(self, armed) -> None:
-        self.host.wait_status(lambda s: s.cycles >= armed.cycles + APPROACH_S / PERIOD_S + 2, "the approach")
+        self.host.wait_status(lambda s: s.cycles >= armed.cycles + (APPROACH_S + CONTACT_RAMP_S) / PERIOD_S + 2,
+                              "the approach and the guarded close")
 
     def fault_detail(self, status) -> str:
         return f", fault_node {status.fault_node}"
