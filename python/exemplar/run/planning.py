@@ -11,7 +11,6 @@ import subprocess
 
 import numpy as np
 
-from exemplar.formats import demonstration
 from exemplar.paths import BIN
 from exemplar.run.link import RunError, log
 
@@ -39,8 +38,8 @@ FIRST_POSTURE_GAP_M = 0.01  # and then this much air
 def first_posture_margin(contacts, vertices, depth: float) -> float:
     """How far the first posture's hands of the contacts active at the start must stand off their
     faces so that a box anywhere in the placement range is not inside them: the range along, plus
-    what the yaw moves a contact point along its face's normal (its lateral offset times sin yaw,
-    and its distance from the pivot times 1 - cos yaw), plus FIRST_POSTURE_GAP_M."""
+    what the yaw moves a contact point along its face's normal (at most half the depth times sin
+    yaw, and its distance from the pivot times 1 - cos yaw), plus FIRST_POSTURE_GAP_M."""
     reach = 0.0
     for c in contacts:  # the pivot is one of the vertices: the farthest bounds its distance
         lever = float(np.max(np.linalg.norm(vertices - np.array(c["point"], float), axis=1)))
@@ -48,46 +47,85 @@ def first_posture_margin(contacts, vertices, depth: float) -> float:
     return PLACEMENT_ALONG_M + reach + FIRST_POSTURE_GAP_M
 
 
+def arm_joints(hand: str, names) -> list[int]:
+    """Indices of the joints of the `hand` ("right"/"left") arm in the plan's joint order."""
+    prefix = {"right": "r_", "left": "l_"}[hand]
+    return [i for i, n in enumerate(names) if n.startswith(prefix)]
+
+
 def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None = None) -> pathlib.Path:
     """A plan whose first posture the simulated robot starts in before the box
-    is seen: the plan for a box `margin` nearer than the scene expects it to
-    the hands of the contacts active at the start (along those faces' outward
-    normals), so its hands stand that far off the expected box and a box up to
-    that much nearer does not start inside a hand. The margin covers the
-    placement range (first_posture_margin; measured: 3 cm, the old margin,
-    left the push hand 2.4 mm inside box-30x52 placed 4 cm along, 3 cm across,
-    yawed 6 deg, a 226 N shove for 0.8 s before the box was even seen). The
-    firmware's ARM approach then brings the hands onto the box as seen."""
+    is seen: row 0 of the plan for the expected place, with the arms of the
+    contacts active at the start taken from the plan for a box `margin` nearer
+    those hands (along their faces' outward normals), so those hands stand
+    that far off the expected box and a box up to that much nearer does not
+    start inside a hand. The other arms stay as planned for the expected place
+    (their hands at the approach stand-off, the arms kept out of the box).
+    The margin covers the placement range (first_posture_margin). The firmware's
+    ARM approach then brings the hands onto the box as seen.
+
+    Measured: a 3 cm margin on the whole plan (the old first posture) left the
+    push hand 2.4 mm inside box-30x52 placed 4 cm along, 3 cm across, yawed
+    6 deg (a 226 N shove for 0.8 s before the box was seen, then 16 cm of slip);
+    and, moving the press hand's arm with the box, put the left forearm 2.3 mm
+    into the issue's heavy hexagon at its expected place, which turned the box
+    back 1.5 deg during the approach (the press hand met it 0.8 s late); a
+    12.4 cm margin on the whole plan put that forearm 30 mm into it."""
+    from exemplar.formats import demonstration
+    from exemplar.formats.plan_table import read_plan, write_plan
+    from exemplar.formats.urdf import Robot
+
     make_plan(args.demo, args.target, out, plan_args + ["--scene", str(args.scene), "--no-plots"], name="nominal")
     summary = json.loads((out / "nominal" / "summary.json").read_text())
     vertices = np.array(json.loads((out / "nominal" / "regions.json").read_text())["target"]["vertices"], float)
     scene = json.loads(pathlib.Path(args.scene).read_text())
     starting = {c.name for c in demonstration.contacts(demonstration.read(args.demo)) if c.active_at_start}
+    moved = [c for c in summary["contacts"] if c["name"] in starting]
     if margin is None:
         depth = float(json.loads(pathlib.Path(args.target).read_text())["object"]["depth"])
-        margin = first_posture_margin([c for c in summary["contacts"] if c["name"] in starting], vertices, depth)
+        margin = first_posture_margin(moved, vertices, depth)
+    nominal = read_plan((out / "nominal.bin").read_bytes())
     push = np.zeros(2)
-    for c in summary["contacts"]:
-        if c["name"] in starting:
-            e = vertices[(c["edge"] + 1) % len(vertices)] - vertices[c["edge"]]
-            push += np.array([e[1], -e[0]]) / np.linalg.norm(e)  # outward normal of a CCW polygon's edge
+    for c in moved:
+        e = vertices[(c["edge"] + 1) % len(vertices)] - vertices[c["edge"]]
+        push += np.array([e[1], -e[0]]) / np.linalg.norm(e)  # outward normal of a CCW polygon's edge
     push[1] = 0.0  # along the table only: the box stands on it
+    path = out / "first-posture.bin"
+    if not moved or np.linalg.norm(push) == 0:
+        path.write_bytes((out / "nominal.bin").read_bytes())
+        return path
     pivot = np.array(scene["pivot"], float)
-    path = out / "scene-first-posture.json"
+    spath = out / "scene-first-posture.json"
     # Less air if the robot cannot take the posture that far out (the plan for
     # the box as seen decides what it can do; this is only where it waits).
     for m in (margin, 0.75 * margin, 0.5 * margin, min(margin, 0.03)):
-        if np.linalg.norm(push) > 0:
-            scene["pivot"] = list(pivot + m * np.sign(push[0]) * np.array(scene["plane_x"]))
-        path.write_text(json.dumps(scene, indent=1) + "\n")
+        scene["pivot"] = list(pivot + m * np.sign(push[0]) * np.array(scene["plane_x"]))
+        spath.write_text(json.dumps(scene, indent=1) + "\n")
         try:
-            make_plan(args.demo, args.target, out, plan_args + ["--scene", str(path)], name="first-posture", report=False)
+            make_plan(args.demo, args.target, out, plan_args + ["--scene", str(spath)], name="moved", report=False)
             break
         except RunError:
             if m == min(margin, 0.03):
                 raise
-    log(f"  first posture: the hands of the starting contacts {m * 100:.1f} cm off the expected box")
-    return out / "first-posture.bin"
+    shifted = read_plan((out / "moved.bin").read_bytes())
+    names = Robot().actuated  # the plan's joint order (the planner's default robot, as exemplar.run plans with)
+    qcols = [c for c in range(len(nominal.kinds)) if nominal.kinds[c] == 1]  # kind 1: q, index = joint
+    hands = sorted({c["hand"] for c in moved})
+    for h in hands:
+        for j in arm_joints(h, names):
+            c = next(c for c in qcols if nominal.indices[c] == j)
+            col = nominal.samples[:, c].copy()
+            col[0] = float(shifted.samples[0, c])
+            # the channel's quantisation again, over its new range (docs/plan-format.md: v = offset + scale raw)
+            lo, hi = float(col.min()), float(col.max())
+            scale = np.float32(max(hi - lo, 1e-6) / 65000.0)
+            offset = np.float32(0.5 * (lo + hi))
+            nominal.scale[c], nominal.offset[c] = scale, offset
+            nominal.raw[:, c] = np.clip(np.round((col - float(offset)) / float(scale)), -32768, 32767).astype(np.int16)
+    path.write_bytes(write_plan(nominal))
+    log(f"  first posture: the {', '.join(hands)} hand{'s' if len(hands) > 1 else ''} of the starting contacts "
+        f"{m * 100:.1f} cm off the expected box, the other arm as planned for it")
+    return path
 
 
 def plan_before_start(args, out: pathlib.Path, plan_args):

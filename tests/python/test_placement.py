@@ -1,0 +1,79 @@
+"""Placement (issue 12): a plan made for the box as seen holds wherever the
+robot can reach the box, at least 8 cm along and across and 10 deg of yaw off
+the expected place, both signs; where the robot cannot, the planner refuses
+before anything moves and names the limit.
+
+The closed-loop corners are real processes (exemplar.run, ~20-80 s each), so
+they are `slow`; the first posture's geometry is checked in the fast tier.
+"""
+from __future__ import annotations
+
+import json
+import math
+import re
+import subprocess
+import sys
+import types
+
+import numpy as np
+import pytest
+
+from exemplar.formats.plan_table import read_plan
+from exemplar.formats.urdf import Robot
+from exemplar.run import planning
+
+CORNERS = [(0.08, 0.08, 10.0), (-0.08, -0.08, -10.0), (0.08, -0.08, 10.0), (-0.08, 0.08, -10.0)]
+TARGETS = ["box-30x52", "box-example"]
+# What a refusal must name: a joint (its limit) or the reach.
+LIMIT = re.compile(r"(joint velocity|joint torque|ik|IK unreachable|reach): .*(r_|l_|waist_|hand)")
+
+
+def test_the_first_posture_margin_covers_the_placement_range():
+    v = np.array([[0, 0], [0.3, 0], [0.3, 0.52], [0, 0.52]], float)
+    push = {"point": [0.3, 0.416]}
+    m = planning.first_posture_margin([push], v, 0.3)
+    # 8 cm along, the yaw's 10 deg at the contact's lateral offset (<= half the depth), and air
+    assert m >= 0.08 + 0.15 * math.sin(math.radians(10)) + planning.FIRST_POSTURE_GAP_M
+    assert m < 0.15
+
+
+def test_the_first_posture_moves_only_the_arms_of_the_starting_contacts(repo_root, tmp_path):
+    args = types.SimpleNamespace(demo=str(repo_root / "data/demonstration.json"),
+                                 target=str(repo_root / "data/targets/box-30x52.json"),
+                                 scene=str(repo_root / "data/scene.json"))
+    path = planning.clear_first_posture(args, tmp_path, [])
+    first, nominal = read_plan(path.read_bytes()), read_plan((tmp_path / "nominal.bin").read_bytes())
+    names = Robot().actuated
+    moved = np.abs(first["q"][0] - nominal["q"][0]) > 1e-3
+    right = np.array([n.startswith("r_") for n in names])
+    assert moved[right].any() and not moved[~right].any()  # the push hand's arm only (right hand, active at t=0)
+    assert np.allclose(first["q"][1:], nominal["q"][1:], atol=1e-3)
+
+
+def corner_scenario(path, along, across, yaw_deg):
+    path.write_text(json.dumps({"format": "exemplar-sim-scenario", "version": 1, "seed": 1,
+                                "description": f"box {along * 100:+.0f} cm along, {across * 100:+.0f} cm across, "
+                                               f"yaw {yaw_deg:+.0f} deg",
+                                "box": {"offset_along": along, "offset_across": across,
+                                        "yaw": round(math.radians(yaw_deg), 5)}}) + "\n")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("target", TARGETS)
+@pytest.mark.parametrize("corner", CORNERS, ids=lambda c: f"{c[0]:+.2f}_{c[1]:+.2f}_{c[2]:+.0f}deg")
+def test_a_plan_for_the_box_as_seen_holds_at_the_corners_of_the_placement_range(repo_root, tmp_path, target, corner):
+    scen = tmp_path / "scenario.json"
+    corner_scenario(scen, *corner)
+    out = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-m", "exemplar.run", str(repo_root / "data/demonstration.json"),
+                        str(repo_root / "data/targets" / f"{target}.json"), "--scenario", str(scen),
+                        "--out", str(out), "--no-plots"], capture_output=True, text=True, timeout=600)
+    if r.returncode == 2:  # refused: before anything moved, naming the limit
+        last = r.stderr.strip().splitlines()[-1]
+        assert LIMIT.search(last), last
+        assert not (out / "result.json").exists()
+        assert "uploading the plan" not in r.stdout + r.stderr
+        pytest.skip(f"{target} at {corner}: refused, {last}")
+    result = json.loads((out / "result.json").read_text())
+    bad = {k: c for k, c in result["checks"].items() if not c["ok"]}
+    assert r.returncode == 0 and result["success"], f"{target} at {corner}: failed {bad}"
