@@ -95,36 +95,55 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
         path.write_bytes((out / "nominal.bin").read_bytes())
         return path
     pivot = np.array(scene["pivot"], float)
-    spath = out / "scene-first-posture.json"
-    # Less air if the robot cannot take the posture that far out (the plan for
-    # the box as seen decides what it can do; this is only where it waits).
-    for m in (margin, 0.75 * margin, 0.5 * margin, min(margin, 0.03)):
-        scene["pivot"] = list(pivot + m * np.sign(push[0]) * np.array(scene["plane_x"]))
-        spath.write_text(json.dumps(scene, indent=1) + "\n")
-        try:
-            make_plan(args.demo, args.target, out, plan_args + ["--scene", str(spath)], name="moved", report=False)
-            break
-        except RunError:
-            if m == min(margin, 0.03):
-                raise
-    shifted = read_plan((out / "moved.bin").read_bytes())
+
+    def plan_moved(direction, size, name):
+        """Row 0 of the plan for the box moved `size` along `direction` (less if the robot cannot take
+        it: the plan for the box as seen decides what it can do; this is only where it waits)."""
+        for m in (size, 0.75 * size, 0.5 * size, 0.25 * size):
+            sc = dict(scene, pivot=list(pivot + m * direction))
+            spath = out / f"scene-{name}.json"
+            spath.write_text(json.dumps(sc, indent=1) + "\n")
+            try:
+                make_plan(args.demo, args.target, out, plan_args + ["--scene", str(spath)], name=name, report=False)
+                return read_plan((out / f"{name}.bin").read_bytes()), m
+            except RunError:
+                if m == 0.25 * size:
+                    raise
+
+    # The starting contacts' arms: for the box moved towards their hands; the
+    # others (their hands at the approach stand-off above or beside the box):
+    # for the box moved towards the robot (against the tumble axis) by the
+    # range across plus what the yaw swings its far end, so that their forearms
+    # are clear of a nearer box (measured: planned for the expected place, the
+    # press hand's forearm started 8.7 mm inside box-30x52 placed 3 cm nearer
+    # and yawed 6 deg, and shoved it through the approach).
     names = Robot().actuated  # the plan's joint order (the planner's default robot, as exemplar.run plans with)
-    qcols = [c for c in range(len(nominal.kinds)) if nominal.kinds[c] == 1]  # kind 1: q, index = joint
+    size = float(np.max(np.linalg.norm(vertices[:, None, :] - vertices[None, :, :], axis=2)))
+    across = PLACEMENT_ACROSS_M + size * math.sin(PLACEMENT_YAW_RAD) + FIRST_POSTURE_GAP_M
     hands = sorted({c["hand"] for c in moved})
-    for h in hands:
-        for j in arm_joints(h, names):
-            c = next(c for c in qcols if nominal.indices[c] == j)
-            col = nominal.samples[:, c].copy()
-            col[0] = float(shifted.samples[0, c])
-            # the channel's quantisation again, over its new range (docs/plan-format.md: v = offset + scale raw)
-            lo, hi = float(col.min()), float(col.max())
-            scale = np.float32(max(hi - lo, 1e-6) / 65000.0)
-            offset = np.float32(0.5 * (lo + hi))
-            nominal.scale[c], nominal.offset[c] = scale, offset
-            nominal.raw[:, c] = np.clip(np.round((col - float(offset)) / float(scale)), -32768, 32767).astype(np.int16)
+    others = sorted({c["hand"] for c in summary["contacts"]} - set(hands))
+    pushed, m_push = plan_moved(np.sign(push[0]) * np.array(scene["plane_x"], float), margin, "first-posture-push")
+    groups = [(hands, pushed)]
+    if others:
+        nearer, m_near = plan_moved(np.array(scene["axis"], float), across, "first-posture-near")
+        groups.append((others, nearer))
+    qcols = [c for c in range(len(nominal.kinds)) if nominal.kinds[c] == 1]  # kind 1: q, index = joint
+    for group, source in groups:
+        for h in group:
+            for j in arm_joints(h, names):
+                c = next(c for c in qcols if nominal.indices[c] == j)
+                col = nominal.samples[:, c].copy()
+                col[0] = float(source.samples[0, c])
+                # the channel's quantisation again, over its new range (docs/plan-format.md: v = offset + scale raw)
+                lo, hi = float(col.min()), float(col.max())
+                scale = np.float32(max(hi - lo, 1e-6) / 65000.0)
+                offset = np.float32(0.5 * (lo + hi))
+                nominal.scale[c], nominal.offset[c] = scale, offset
+                nominal.raw[:, c] = np.clip(np.round((col - float(offset)) / float(scale)), -32768, 32767).astype(np.int16)
     path.write_bytes(write_plan(nominal))
     log(f"  first posture: the {', '.join(hands)} hand{'s' if len(hands) > 1 else ''} of the starting contacts "
-        f"{m * 100:.1f} cm off the expected box, the other arm as planned for it")
+        f"{m_push * 100:.1f} cm off the expected box"
+        + (f"; the {', '.join(others)} arm as planned for it {m_near * 100:.1f} cm nearer the robot" if others else ""))
     return path
 
 
