@@ -37,16 +37,25 @@ def test_the_first_posture_margin_covers_the_placement_range():
     assert m < 0.15
 
 
-def test_the_first_posture_moves_only_the_arms_of_the_starting_contacts(repo_root, tmp_path):
+def test_the_first_posture_takes_each_arm_from_the_plan_that_keeps_it_clear(repo_root, tmp_path):
+    """Row 0 of the plan for the expected place, with the push arm (its contact active at t=0) from
+    the plan for the box moved towards that hand, the press arm from the plan for the box moved
+    towards the robot; the waist and the later rows as planned for the expected place."""
     args = types.SimpleNamespace(demo=str(repo_root / "data/demonstration.json"),
                                  target=str(repo_root / "data/targets/box-30x52.json"),
                                  scene=str(repo_root / "data/scene.json"))
     path = planning.clear_first_posture(args, tmp_path, [])
     first, nominal = read_plan(path.read_bytes()), read_plan((tmp_path / "nominal.bin").read_bytes())
+    push = read_plan((tmp_path / "first-posture-push.bin").read_bytes())
+    near = read_plan((tmp_path / "first-posture-near.bin").read_bytes())
     names = Robot().actuated
-    moved = np.abs(first["q"][0] - nominal["q"][0]) > 1e-3
     right = np.array([n.startswith("r_") for n in names])
-    assert moved[right].any() and not moved[~right].any()  # the push hand's arm only (right hand, active at t=0)
+    left = np.array([n.startswith("l_") for n in names])
+    q0 = first["q"][0]
+    assert np.allclose(q0[right], push["q"][0][right], atol=1e-3)
+    assert np.allclose(q0[left], near["q"][0][left], atol=1e-3)
+    assert np.allclose(q0[~(right | left)], nominal["q"][0][~(right | left)], atol=1e-3)
+    assert np.abs(q0[right] - nominal["q"][0][right]).max() > 0.05  # the push hand stands well off
     assert np.allclose(first["q"][1:], nominal["q"][1:], atol=1e-3)
 
 
