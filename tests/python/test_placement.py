@@ -54,7 +54,7 @@ def test_the_first_posture_takes_each_arm_from_the_plan_that_keeps_it_clear(repo
     q0 = first["q"][0]
     assert np.allclose(q0[right], push["q"][0][right], atol=1e-3)
     assert np.allclose(q0[left], near["q"][0][left], atol=1e-3)
-    assert np.allclose(q0[~(right | left)], nominal["q"][0][~(right | left)], atol=1e-3)
+    assert np.allclose(q0[~(right | left)], nominal["q"][0][~(right | left)], atol=1e-3)  # the waist as planned
     assert np.abs(q0[right] - nominal["q"][0][right]).max() > 0.05  # the push hand stands well off
     assert np.allclose(first["q"][1:], nominal["q"][1:], atol=1e-3)
 

@@ -33,6 +33,7 @@ PLACEMENT_ALONG_M = 0.08    # along the tumble direction (plane_x)
 PLACEMENT_ACROSS_M = 0.08   # across it (the tumble axis)
 PLACEMENT_YAW_RAD = math.radians(10.0)
 FIRST_POSTURE_GAP_M = 0.01  # and then this much air
+PUSH_MARGIN_FACTOR = 1.5    # clear_first_posture: what the push arm loses on the expected place's waist
 
 
 def first_posture_margin(contacts, vertices, depth: float) -> float:
@@ -48,8 +49,8 @@ def first_posture_margin(contacts, vertices, depth: float) -> float:
 
 
 def arm_joints(hand: str, names) -> list[int]:
-    """Indices of the joints of the `hand` ("right"/"left") arm in the plan's joint order."""
-    prefix = {"right": "r_", "left": "l_"}[hand]
+    """Indices of the joints of the `hand` ("right"/"left") arm, or of the waist, in the plan's joint order."""
+    prefix = {"right": "r_", "left": "l_", "waist": "waist_"}[hand]
     return [i for i, n in enumerate(names) if n.startswith(prefix)]
 
 
@@ -122,7 +123,16 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
     across = PLACEMENT_ACROSS_M + size * math.sin(PLACEMENT_YAW_RAD) + FIRST_POSTURE_GAP_M
     hands = sorted({c["hand"] for c in moved})
     others = sorted({c["hand"] for c in summary["contacts"]} - set(hands))
-    pushed, m_push = plan_moved(np.sign(push[0]) * np.array(scene["plane_x"], float), margin, "first-posture-push")
+    along = np.sign(push[0]) * np.array(scene["plane_x"], float)
+    pushed, m_push = plan_moved(along, PUSH_MARGIN_FACTOR * margin, "first-posture-push")
+    # The waist stays as planned for the expected place (taking it from the
+    # plan for the pushed box swung the press arm 40-60 mm into the hexagon),
+    # and so the push arm's joints from that plan, on this waist, leave the push
+    # hand about a third nearer the face than planned (measured on box-30x52:
+    # 8.4 of 12.4 cm, 5.5 mm inside a box 8 cm along, 8 cm farther, yawed
+    # 10 deg): the push plan is made for PUSH_MARGIN_FACTOR times the margin.
+    # (Moving the nearer box as far along as the pushed one put the press
+    # forearm back into the box: 36 mm on box-30x52, 81 mm on the hexagon.)
     groups = [(hands, pushed)]
     if others:
         nearer, m_near = plan_moved(np.array(scene["axis"], float), across, "first-posture-near")
