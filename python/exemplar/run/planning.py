@@ -34,6 +34,7 @@ PLACEMENT_ACROSS_M = 0.08   # across it (the tumble axis)
 PLACEMENT_YAW_RAD = math.radians(10.0)
 FIRST_POSTURE_GAP_M = 0.01  # and then this much air
 PUSH_MARGIN_FACTOR = 1.5    # clear_first_posture: what the push arm loses on the expected place's waist
+MAX_ARM_CHANGE_RAD = 1.2    # an inactive arm from the nearer-box plan only if no joint moves more
 
 
 def first_posture_margin(contacts, vertices, depth: float) -> float:
@@ -46,6 +47,33 @@ def first_posture_margin(contacts, vertices, depth: float) -> float:
         lever = float(np.max(np.linalg.norm(vertices - np.array(c["point"], float), axis=1)))
         reach = max(reach, 0.5 * depth * math.sin(PLACEMENT_YAW_RAD) + lever * (1 - math.cos(PLACEMENT_YAW_RAD)))
     return PLACEMENT_ALONG_M + reach + FIRST_POSTURE_GAP_M
+
+
+def box_clearance(points, vertices, depth: float, scene: dict, shift=(0.0, 0.0, 0.0)) -> float:
+    """Least distance (m, a lower bound; < 0 inside) from world points to the box at rest: the target
+    polygon (its pivot, the bottom face's left end, at the scene's pivot plus `shift`) times its depth."""
+    v = np.asarray(vertices, float)
+    bottom = v[:, 1].min()
+    piv = np.array([v[np.abs(v[:, 1] - bottom) < 1e-9, 0].min(), bottom])
+    x, up, ax = (np.array(scene[k], float) for k in ("plane_x", "up", "axis"))
+    rel = np.asarray(points, float) - (np.array(scene["pivot"], float) + np.asarray(shift, float))
+    px, py, pz = rel @ x + piv[0], rel @ up + piv[1], rel @ ax
+    worst = np.abs(pz) - 0.5 * depth
+    for i in range(len(v)):
+        e = v[(i + 1) % len(v)] - v[i]
+        nrm = np.array([e[1], -e[0]]) / np.linalg.norm(e)
+        worst = np.maximum(worst, nrm[0] * (px - v[i][0]) + nrm[1] * (py - v[i][1]))
+    return float(worst.min())
+
+
+def arm_points(robot, q, hand: str) -> np.ndarray:
+    """The hand sphere's centre and points along the forearm (elbow to wrist) of `hand` at q."""
+    side = {"right": "r", "left": "l"}[hand]
+    poses = robot.link_poses(q)
+    hand_pose = poses[f"{side}_hand"]
+    centre = (hand_pose @ np.array([0, 0, -0.08, 1.0]))[:3]
+    wrist, elbow = hand_pose[:3, 3], poses[f"{side}_forearm"][:3, 3]
+    return np.vstack([centre] + [elbow + f * (wrist - elbow) for f in np.linspace(0.3, 1.0, 8)])
 
 
 def arm_joints(hand: str, names) -> list[int]:
@@ -136,7 +164,29 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
     groups = [(hands, pushed)]
     if others:
         nearer, m_near = plan_moved(np.array(scene["axis"], float), across, "first-posture-near")
-        groups.append((others, nearer))
+        # Each of those arms from whichever plan leaves it clearer of both the
+        # expected box and the box that much nearer (on the expected place's
+        # waist the nearer plan's arm once started 19 mm inside the expected box).
+        robot = Robot()
+        target = json.loads(pathlib.Path(args.target).read_text())["object"]
+        tv, td = np.array(target["vertices"], float), float(target["depth"])
+        shift = m_near * np.array(scene["axis"], float)
+        for h in others:
+            def clear(source):
+                q = nominal["q"][0].astype(float).copy()
+                idx = arm_joints(h, names)
+                q[idx] = source["q"][0][idx]
+                pts = arm_points(robot, q, h)
+                return min(box_clearance(pts, tv, td, scene), box_clearance(pts, tv, td, scene, shift))
+            idx = arm_joints(h, names)
+            branch = float(np.max(np.abs(nearer["q"][0][idx] - nominal["q"][0][idx])))
+            # another IK branch (measured: l_shoulder_roll 3.1 rad away) would make the ARM
+            # approach swing the arm round at the velocity limit (a velocity_limit fault)
+            pick = nearer if branch <= MAX_ARM_CHANGE_RAD and clear(nearer) >= clear(nominal) else nominal
+            groups.append(([h], pick))
+            if pick is nominal:
+                others = [o for o in others if o != h]
+                log(f"  first posture: the {h} arm as planned for the expected place (clearer there)")
     qcols = [c for c in range(len(nominal.kinds)) if nominal.kinds[c] == 1]  # kind 1: q, index = joint
     for group, source in groups:
         for h in group:
