@@ -19,6 +19,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Preload scaling (solve_track): the share of the most the object can take
+// (max_preload_scale) that a scaled-down preload asks for.
+constexpr double kPreloadShare = 0.8;
+
 std::string at_time(double t) {
   std::ostringstream s;
   s.precision(3);
@@ -31,10 +35,19 @@ std::string at_time(double t) {
 // (smoothstep), so that a hand arriving at the surface is not met by a force
 // step: measured on prism-pentagon, a 10 N step as the press hand touched
 // gave a 69 N impact.
+//
+// The preload is a least force, not part of the task: where the object cannot
+// take it (a light object with one hand on it: the preload's torque about the
+// pivot beats what gravity and the hand's friction can balance, so the forces
+// had no solution although the regions were feasible), it is scaled down at
+// that sample to kPreloadShare of the most the object takes there (the exact
+// LP of max_preload_scale over the same equilibrium and cones), and the track
+// records it (min_normal, preload_scale).
 void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, double preload = 0.0,
                  double preload_ramp = 0.0) {
   tr.forces.clear();
   tr.min_normal.clear();
+  tr.preload_scale.clear();
   tr.mu_hand = mu;
   tr.mu_ground = mu_ground;
   std::vector<double> since(tr.points.size(), -1.0);  // activation time per contact (< 0: inactive)
@@ -63,13 +76,36 @@ void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, do
       }
       fp.hands.push_back({tr.points[c], tr.normals[c], on, pre});
     }
+    double scale = 1.0;
+    ForceSolution sol;
+    try {
+      sol = solve_contact_forces(fp);
+    } catch (const ForceError& e) {
+      // Preload scaled down to what the object takes at this sample.
+      const double most = preload > 0 ? max_preload_scale(fp) : -1.0;
+      if (!(most >= 0))
+        throw PlanError("forces", std::string("force optimisation infeasible at ") + at_time(tr.t[k]) + ": " + e.what() +
+                                      (preload > 0 ? " (without any preload too)" : ""));
+      // SLSQP can miss a feasible point near the edge: step the share down.
+      for (double share = kPreloadShare;; share -= 0.2) {
+        ForceProblem q = fp;
+        scale = std::max(0.0, share) * std::min(most, 1.0);
+        for (HandContact& h : q.hands) h.min_normal *= scale;
+        try {
+          sol = solve_contact_forces(q);
+          fp = q;
+          break;
+        } catch (const ForceError& again) {
+          if (share <= 0)
+            throw PlanError("forces", std::string("force optimisation infeasible at ") + at_time(tr.t[k]) + ": " +
+                                          again.what());
+        }
+      }
+    }
+    tr.preload_scale.push_back(scale);
     tr.min_normal.emplace_back();
     for (const HandContact& h : fp.hands) tr.min_normal.back().push_back(h.active ? h.min_normal : 0.0);
-    try {
-      tr.forces.push_back(solve_contact_forces(fp));
-    } catch (const ForceError& e) {
-      throw PlanError("forces", std::string("force optimisation infeasible at ") + at_time(tr.t[k]) + ": " + e.what());
-    }
+    tr.forces.push_back(std::move(sol));
   }
   // Critical point: the COM angle crosses pi/2.
   const double a = com_angle(*tr.object);
@@ -82,14 +118,35 @@ void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, do
     }
 }
 
+// "l_shoulder_yaw needs 5.53 rad/s at t = 0.260 s (limit 5)".
+std::string speed_text(const RobotModel& robot, const JointSpeed& v) {
+  std::ostringstream s;
+  s << robot.joints()[v.joint].name << " needs " << v.speed << " rad/s at " << at_time(v.t) << " (limit " << v.limit
+    << ")";
+  return s.str();
+}
+
 bool is_active(const DemoContact& c, double t) { return t >= c.t_on && t <= c.t_off; }
 
 // Stand-off of an inactive hand: 0 in its active window, rising to `approach_clearance_m`
 // within `approach_time_s` of it along a quintic (C2: no acceleration step
-// for the inverse dynamics to turn into a torque spike).
-double standoff(const DemoContact& c, double t, const PlanOptions& o) {
-  const double gap = t < c.t_on ? c.t_on - t : (t > c.t_off ? t - c.t_off : 0.0);
-  const double s = std::clamp(gap / o.approach_time_s, 0.0, 1.0);
+// for the inverse dynamics to turn into a torque spike). The plan starts and
+// ends at rest, so an approach that would begin before t = 0 (or a retreat
+// that would end after the plan's end, t_end) is squeezed into the time there
+// is: the hand stands at its full stand-off, still, at t = 0. Why: with the
+// approach cut off at t = 0 the plan's first sample had the hand already
+// moving (l_wrist_pitch 2.7 rad/s, waist_roll 1.0 rad/s on a 0.30 x 0.50 m
+// box with the tall-push-press strategy, press active from 0.3 s), and the
+// firmware's PD velocity term at START exceeded waist_roll's 150 N m effort
+// (a torque-limit fault 1 ms after START). Shorter than `approach_time_s / 4`
+// there is no time to approach: the hand then waits on its contact point.
+double standoff(const DemoContact& c, double t, double t_end, const PlanOptions& o) {
+  const bool before = t < c.t_on;
+  const double gap = before ? c.t_on - t : (t > c.t_off ? t - c.t_off : 0.0);
+  const double room = before ? c.t_on : t_end - c.t_off;  // time between the plan's end and the window
+  const double span = std::min(o.approach_time_s, room);
+  if (gap <= 0.0 || span < 0.25 * o.approach_time_s) return 0.0;
+  const double s = std::clamp(gap / span, 0.0, 1.0);
   return o.approach_clearance_m * s * s * s * (10 + s * (6 * s - 15));
 }
 
@@ -210,16 +267,25 @@ void plan_stage::retiming(const PlanInputs& in, const PlanOptions& opt, Plan& pl
   plan.retiming = make_retiming(demo.object.shape, target.object.shape, t0, T);
   Trajectory demo_traj{demo.t, demo.theta};
   const double dt = 1.0 / opt.rate_hz;
-  const size_t n = static_cast<size_t>(std::llround(T * opt.rate_hz)) + 1;
+  // Slowed by time_scale (make_plan): plan time t0 + s (t - t0) shows the
+  // retimed motion of demonstration time t. At s = 1 the arithmetic is the
+  // unslowed plan's, bit for bit.
+  const double scale = plan.time_scale;
+  const bool slowed = scale != 1.0;
+  const double t_end = slowed ? t0 + scale * T : demo.t.back();
+  const size_t n = static_cast<size_t>(std::llround((slowed ? scale * T : T) * opt.rate_hz)) + 1;
   ForceTrack& tg = plan.target;
   tg.object = &plan.problem.target;
   tg.mass = target.object.mass;
+  tg.t.clear(), tg.theta.clear(), tg.points.clear(), tg.normals.clear(), tg.active.clear();
+  plan.theta_dot.clear(), plan.hand_of.clear();
   for (size_t k = 0; k < n; ++k) {
-    const double t = std::min(t0 + static_cast<double>(k) * dt, demo.t.back());
-    const RetimedSample s = retime(plan.retiming, t, demo_traj.at(t), demo_traj.rate(t));
+    const double t = std::min(t0 + static_cast<double>(k) * dt, t_end);
+    const double td = slowed ? std::min(t0 + (t - t0) / scale, demo.t.back()) : t;  // demonstration time
+    const RetimedSample s = retime(plan.retiming, td, demo_traj.at(td), demo_traj.rate(td));
     tg.t.push_back(t);
     tg.theta.push_back(std::clamp(s.theta, 0.0, target.object.shape.tumble_angle));
-    plan.theta_dot.push_back(s.theta_dot);
+    plan.theta_dot.push_back(slowed ? s.theta_dot / scale : s.theta_dot);
   }
   for (size_t c = 0; c < demo.contacts.size(); ++c) {
     const Chosen& ch = *plan.regions.contacts[c].chosen;
@@ -233,7 +299,10 @@ void plan_stage::retiming(const PlanInputs& in, const PlanOptions& opt, Plan& pl
   // closed loop: with the windows as demonstrated, the press hand met the box
   // 50-60 ms late (a 'left surface' failure on box-wide) and hit it at 55 N.
   plan.windows = demo.contacts;
-  for (DemoContact& c : plan.windows) c.t_on = std::max(demo.t.front(), c.t_on - opt.contact_lead_s);
+  for (DemoContact& c : plan.windows) {
+    if (slowed) c.t_on = t0 + scale * (c.t_on - t0), c.t_off = t0 + scale * (c.t_off - t0);
+    c.t_on = std::max(demo.t.front(), c.t_on - opt.contact_lead_s);
+  }
   for (double t : tg.t) {
     std::vector<bool> a;
     for (const DemoContact& c : plan.windows) a.push_back(is_active(c, t));
@@ -296,7 +365,7 @@ void plan_stage::arm_motion(const PlanInputs& in, const PlanOptions& opt, Plan& 
     for (size_t c = 0; c < demo.contacts.size(); ++c) {
       const Vec2 rel = rotate(tg.points[c] - tg.object->pivot(), tg.theta[k]);
       const Vec2 outward = -rotate(tg.normals[c], tg.theta[k]);
-      const double off = radius + standoff(plan.windows[c], tg.t[k], opt);
+      const double off = radius + standoff(plan.windows[c], tg.t[k], tg.t.back(), opt);
       const Eigen::Vector3d p = scene.to_world(rel + off * outward, demo.contacts[c].lateral * depth_scale);
       const bool carried = opt.carry_hands && is_active(plan.windows[c], tg.t[k]);
       const Eigen::Vector3d normal = scene.dir_to_world(outward).normalized();
@@ -314,6 +383,14 @@ void plan_stage::arm_motion(const PlanInputs& in, const PlanOptions& opt, Plan& 
   ik_options.posture = home;
   ik_options.w_carry = opt.carry_weight;
   if (opt.arm_clearance) ik_options.waist_factor = opt.arm_clearance_waist_factor;
+  if (const double s = plan.time_scale; s != 1.0) {
+    // Slowed s times, a sample's step is 1/s of the unslowed one's (its
+    // second difference 1/s^2): these weights keep each sample's objective, so
+    // the IK follows the unslowed path. Without them the posture term wins
+    // over the weaker step penalties, and the joint speeds fell only as 1/s^0.6.
+    ik_options.w_smooth *= s * s;
+    ik_options.w_accel *= s * s * s * s;
+  }
   std::vector<Eigen::VectorXd> qs;
   try {
     if (!demo.joint_q.empty()) {
@@ -356,21 +433,28 @@ void plan_stage::dynamics(const PlanInputs& in, const PlanOptions& opt, Plan& pl
     plan.hand_force.block<1, 3>(r, 3) = f[1].transpose();
     const Eigen::VectorXd qk = plan.q.row(r).transpose();
     plan.tau_id.row(r) = robot.inverse_dynamics(qk, plan.qd.row(r).transpose(), plan.qdd.row(r).transpose()).transpose();
-    plan.tau_contact.row(r) = robot.contact_torques(qk, f[0], f[1]).transpose();
+    // Each force acts where the sphere touches the box, one radius inside its
+    // centre along the face's inward normal; its moment about the centre is
+    // fed forward too. Without it the low-gain wrists turned under friction
+    // and the spheres rolled: 14 mm of contact-point slip on a 0.29 x 0.50 m
+    // box with one-hand-top (39 N of friction under 82 N of press, wrist kp
+    // 7-13 N m/rad).
+    // Over the last `landing_moment_fade_rad` of the tumble the moment fades
+    // out: the landing face takes the box, and a wrist still holding the
+    // planned friction rocked the landed box (0.03-0.07 rad/s 1 s after the
+    // plan on box-30x52 against 0.0003 without the moment).
+    const HandTargets& ht = plan.hand_targets[k];
+    const double fade = std::clamp((tg.object->tumble_angle - tg.theta[k]) / opt.landing_moment_fade_rad, 0.0, 1.0);
+    const double rad = fade * robot.hand_radius();
+    plan.tau_contact.row(r) = robot.contact_torques(qk, f[0], f[1], -rad * ht.right_normal, -rad * ht.left_normal).transpose();
     const double tau = std::max(std::abs(tg.forces[k].hand_torque), tau_floor);
     for (int h = 0; h < 2; ++h) plan.ratio[h][k] = f[h].norm() / tau;
   }
   const std::vector<JointInfo>& joints = robot.joints();
+  if (const JointSpeed v = fastest_joint(robot, plan); v.ratio > 1) throw PlanError("joint velocity", speed_text(robot, v));
   for (Eigen::Index j = 0; j < dof; ++j) {
     const JointInfo& info = joints[static_cast<size_t>(j)];
     Eigen::Index k;
-    const double vmax = plan.qd.col(j).cwiseAbs().maxCoeff(&k);
-    if (vmax > info.velocity) {
-      std::ostringstream s;
-      s << info.name << " needs " << vmax << " rad/s at " << at_time(tg.t[static_cast<size_t>(k)]) << " (limit "
-        << info.velocity << ")";
-      throw PlanError("joint velocity", s.str());
-    }
     const double tmax = (plan.tau_id.col(j) + plan.tau_contact.col(j)).cwiseAbs().maxCoeff(&k);
     if (tmax > info.effort) {
       std::ostringstream s;
@@ -436,6 +520,36 @@ void plan_stage::table(const PlanInputs& in, const PlanOptions& opt, Plan& plan)
   plan.bytes = encode_plan(table, &plan.quant_error);
 }
 
+JointSpeed fastest_joint(const RobotModel& robot, const Plan& plan) {
+  JointSpeed out;
+  for (Eigen::Index j = 0; j < plan.qd.cols(); ++j) {
+    const JointInfo& info = robot.joints()[static_cast<size_t>(j)];
+    Eigen::Index k;
+    const double v = plan.qd.col(j).cwiseAbs().maxCoeff(&k);
+    if (v / info.velocity > out.ratio)
+      out = {v / info.velocity, static_cast<size_t>(j), v, info.velocity, plan.target.t[static_cast<size_t>(k)]};
+  }
+  return out;
+}
+
+namespace {
+
+// Headroom of a time scale over the one the fastest joint asks for: the IK's
+// path shifts a little with the denser grid, so speeds are not exactly 1/s
+// (measured on a 0.35 x 0.60 m box: 5.53 rad/s at s = 1, 4.83 at s = 1.117).
+constexpr double kTimeScaleHeadroom = 1.01;
+
+// The stages from retiming on that depend on the pace, for a time scale.
+PlanOptions slowed_options(PlanOptions o, double scale) {
+  // Every time of the plan scales, so the slowed plan is the unslowed one played slower.
+  o.approach_time_s *= scale;
+  o.contact_lead_s *= scale;
+  o.preload_ramp_s *= scale;
+  return o;
+}
+
+}  // namespace
+
 Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel& robot, const Scene& scene,
                const PlanOptions& opt) {
   using Stage = void (*)(const PlanInputs&, const PlanOptions&, Plan&);
@@ -445,12 +559,40 @@ Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel
   const PlanInputs in{demo, target, robot, scene};
   Plan plan;
   auto last = Clock::now();
-  for (const auto& [name, run] : kStages) {
-    run(in, opt, plan);
+  auto timed = [&](const char* name, Stage run, const PlanOptions& o) {
+    run(in, o, plan);
     const auto now = Clock::now();
-    plan.stage_ms.emplace_back(name, std::chrono::duration<double, std::milli>(now - last).count());
+    const double ms = std::chrono::duration<double, std::milli>(now - last).count();
     last = now;
+    for (auto& [stage, total] : plan.stage_ms)
+      if (stage == name) return void(total += ms);  // a stage run again for a slower pace
+    plan.stage_ms.emplace_back(name, ms);
+  };
+  for (size_t i = 0; i < 4; ++i) timed(kStages[i].first, kStages[i].second, opt);  // regions .. ik
+  // Joint velocity: slow the plan (uniform time scale) rather than refuse; the
+  // joint speeds scale as 1/s, so a few tries settle it.
+  JointSpeed v = fastest_joint(robot, plan);
+  if (v.ratio > 1) {
+    const JointSpeed first = v;
+    for (int tries = 0; v.ratio > 1; ++tries) {
+      if (plan.time_scale >= opt.max_time_scale || tries == 4) {
+        std::ostringstream s;
+        s.precision(3);
+        s << speed_text(robot, first) << " at the demonstration's pace, and slowed " << plan.time_scale
+          << "x (--max-time-scale " << opt.max_time_scale << ") " << speed_text(robot, v);
+        throw PlanError("joint velocity", s.str());
+      }
+      plan.time_scale = std::min(opt.max_time_scale, plan.time_scale * v.ratio * kTimeScaleHeadroom);
+      const PlanOptions slowed = slowed_options(opt, plan.time_scale);
+      plan.example = ForceTrack{};
+      plan.target = ForceTrack{};
+      for (size_t i = 1; i < 4; ++i) timed(kStages[i].first, kStages[i].second, slowed);  // retiming .. ik
+      v = fastest_joint(robot, plan);
+    }
+    plan.time_scale_reason = speed_text(robot, first) + " at the demonstration's pace";
   }
+  const PlanOptions paced = slowed_options(opt, plan.time_scale);
+  for (size_t i = 4; i < 6; ++i) timed(kStages[i].first, kStages[i].second, plan.time_scale == 1.0 ? opt : paced);
   return plan;
 }
 
