@@ -9,6 +9,7 @@ planner failed."""
 from __future__ import annotations
 
 import json
+import math
 import pathlib
 import subprocess
 
@@ -30,34 +31,186 @@ def make_plan(demo, target, out: pathlib.Path, extra=(), name="plan", report=Tru
     return json.loads((out / name / "summary.json").read_text()) if report else None
 
 
-def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float = 0.03) -> pathlib.Path:
+# Where the box may stand off the scene's expected place, and the plan for it
+# still hold (issue 12): the simulator's first posture must clear a box
+# anywhere in this range, both signs.
+PLACEMENT_ALONG_M = 0.08    # along the tumble direction (plane_x)
+PLACEMENT_ACROSS_M = 0.08   # across it (the tumble axis)
+PLACEMENT_YAW_RAD = math.radians(10.0)
+FIRST_POSTURE_GAP_M = 0.01  # and then this much air
+PUSH_MARGIN_FACTOR = 1.5    # clear_first_posture: what the push arm loses on the expected place's waist
+MAX_ARM_CHANGE_RAD = 1.2    # an inactive arm from the nearer-box plan only if no joint moves more
+
+
+def first_posture_margin(contacts, vertices, depth: float) -> float:
+    """How far the first posture's hands of the contacts active at the start must stand off their
+    faces so that a box anywhere in the placement range is not inside them: the range along, plus
+    what the yaw moves a contact point along its face's normal (at most half the depth times sin
+    yaw, and its distance from the pivot times 1 - cos yaw), plus FIRST_POSTURE_GAP_M."""
+    reach = 0.0
+    for c in contacts:  # the pivot is one of the vertices: the farthest bounds its distance
+        lever = float(np.max(np.linalg.norm(vertices - np.array(c["point"], float), axis=1)))
+        reach = max(reach, 0.5 * depth * math.sin(PLACEMENT_YAW_RAD) + lever * (1 - math.cos(PLACEMENT_YAW_RAD)))
+    return PLACEMENT_ALONG_M + reach + FIRST_POSTURE_GAP_M
+
+
+def box_clearance(points, vertices, depth: float, scene: dict, shift=(0.0, 0.0, 0.0)) -> float:
+    """Least distance (m, a lower bound; < 0 inside) from world points to the box at rest: the target
+    polygon (its pivot, the bottom face's left end, at the scene's pivot plus `shift`) times its depth."""
+    v = np.asarray(vertices, float)
+    bottom = v[:, 1].min()
+    piv = np.array([v[np.abs(v[:, 1] - bottom) < 1e-9, 0].min(), bottom])
+    x, up, ax = (np.array(scene[k], float) for k in ("plane_x", "up", "axis"))
+    rel = np.asarray(points, float) - (np.array(scene["pivot"], float) + np.asarray(shift, float))
+    px, py, pz = rel @ x + piv[0], rel @ up + piv[1], rel @ ax
+    worst = np.abs(pz) - 0.5 * depth
+    for i in range(len(v)):
+        e = v[(i + 1) % len(v)] - v[i]
+        nrm = np.array([e[1], -e[0]]) / np.linalg.norm(e)
+        worst = np.maximum(worst, nrm[0] * (px - v[i][0]) + nrm[1] * (py - v[i][1]))
+    return float(worst.min())
+
+
+def arm_points(robot, q, hand: str) -> np.ndarray:
+    """The hand sphere's centre and points along the forearm (elbow to wrist) of `hand` at q."""
+    side = {"right": "r", "left": "l"}[hand]
+    poses = robot.link_poses(q)
+    hand_pose = poses[f"{side}_hand"]
+    centre = (hand_pose @ np.array([0, 0, -0.08, 1.0]))[:3]
+    wrist, elbow = hand_pose[:3, 3], poses[f"{side}_forearm"][:3, 3]
+    return np.vstack([centre] + [elbow + f * (wrist - elbow) for f in np.linspace(0.3, 1.0, 8)])
+
+
+def arm_joints(hand: str, names) -> list[int]:
+    """Indices of the joints of the `hand` ("right"/"left") arm, or of the waist, in the plan's joint order."""
+    prefix = {"right": "r_", "left": "l_", "waist": "waist_"}[hand]
+    return [i for i, n in enumerate(names) if n.startswith(prefix)]
+
+
+def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None = None) -> pathlib.Path:
     """A plan whose first posture the simulated robot starts in before the box
-    is seen: the plan for a box `margin` nearer than the scene expects it to
-    the hands of the contacts active at the start (along those faces' outward
-    normals), so its hands stand that far off the expected box and a box up to
-    that much nearer does not start inside a hand (measured: a 229 N shove
-    with the box 2 cm nearer and the plain plan's first posture). The
-    firmware's ARM approach then brings the hands onto the box as seen."""
+    is seen: row 0 of the plan for the expected place, with the arms of the
+    contacts active at the start taken from the plan for a box `margin` nearer
+    those hands (along their faces' outward normals), so those hands stand
+    that far off the expected box and a box up to that much nearer does not
+    start inside a hand. The other arms stay as planned for the expected place
+    (their hands at the approach stand-off, the arms kept out of the box).
+    The margin covers the placement range (first_posture_margin). The firmware's
+    ARM approach then brings the hands onto the box as seen.
+
+    Measured: a 3 cm margin on the whole plan (the old first posture) left the
+    push hand 2.4 mm inside box-30x52 placed 4 cm along, 3 cm across, yawed
+    6 deg (a 226 N shove for 0.8 s before the box was seen, then 16 cm of slip);
+    and, moving the press hand's arm with the box, put the left forearm 2.3 mm
+    into the issue's heavy hexagon at its expected place, which turned the box
+    back 1.5 deg during the approach (the press hand met it 0.8 s late); a
+    12.4 cm margin on the whole plan put that forearm 30 mm into it."""
+    from exemplar.formats.plan_table import read_plan, write_plan
+    from exemplar.formats.urdf import Robot
+
     summary = make_plan(args.demo, args.target, out, plan_args + ["--scene", str(args.scene), "--no-plots"],
                         name="nominal")
     chosen = library.chosen_demonstration(summary, args.demo)  # a library's chosen strategy
     vertices = np.array(json.loads((out / "nominal" / "regions.json").read_text())["target"]["vertices"], float)
     scene = json.loads(pathlib.Path(args.scene).read_text())
     starting = {c.name for c in demonstration.contacts(demonstration.read(chosen)) if c.active_at_start}
+    moved = [c for c in summary["contacts"] if c["name"] in starting]
+    if margin is None:
+        depth = float(json.loads(pathlib.Path(args.target).read_text())["object"]["depth"])
+        margin = first_posture_margin(moved, vertices, depth)
+    nominal = read_plan((out / "nominal.bin").read_bytes())
     push = np.zeros(2)
-    for c in summary["contacts"]:
-        if c["name"] in starting:
-            e = vertices[(c["edge"] + 1) % len(vertices)] - vertices[c["edge"]]
-            push += np.array([e[1], -e[0]]) / np.linalg.norm(e)  # outward normal of a CCW polygon's edge
+    for c in moved:
+        e = vertices[(c["edge"] + 1) % len(vertices)] - vertices[c["edge"]]
+        push += np.array([e[1], -e[0]]) / np.linalg.norm(e)  # outward normal of a CCW polygon's edge
     push[1] = 0.0  # along the table only: the box stands on it
-    if np.linalg.norm(push) > 0:
-        push *= margin / np.linalg.norm(push)
-        scene["pivot"] = list(np.array(scene["pivot"]) + push[0] * np.array(scene["plane_x"]))
-    path = out / "scene-first-posture.json"
-    path.write_text(json.dumps(scene, indent=1) + "\n")
-    # The chosen strategy's own demonstration: the first posture is that strategy's.
-    make_plan(chosen, args.target, out, plan_args + ["--scene", str(path)], name="first-posture", report=False)
-    return out / "first-posture.bin"
+    path = out / "first-posture.bin"
+    if not moved or np.linalg.norm(push) == 0:
+        path.write_bytes((out / "nominal.bin").read_bytes())
+        return path
+    pivot = np.array(scene["pivot"], float)
+
+    def plan_moved(direction, size, name):
+        """Row 0 of the plan for the box moved `size` along `direction` (less if the robot cannot take
+        it: the plan for the box as seen decides what it can do; this is only where it waits)."""
+        for m in (size, 0.75 * size, 0.5 * size, 0.25 * size):
+            sc = dict(scene, pivot=list(pivot + m * direction))
+            spath = out / f"scene-{name}.json"
+            spath.write_text(json.dumps(sc, indent=1) + "\n")
+            try:
+                # the chosen strategy's own demonstration: the first posture is that strategy's
+                make_plan(chosen, args.target, out, plan_args + ["--scene", str(spath)], name=name, report=False)
+                return read_plan((out / f"{name}.bin").read_bytes()), m
+            except RunError:
+                if m == 0.25 * size:
+                    raise
+
+    # The starting contacts' arms: for the box moved towards their hands; the
+    # others (their hands at the approach stand-off above or beside the box):
+    # for the box moved towards the robot (against the tumble axis) by the
+    # range across plus what the yaw swings its far end, so that their forearms
+    # are clear of a nearer box (measured: planned for the expected place, the
+    # press hand's forearm started 8.7 mm inside box-30x52 placed 3 cm nearer
+    # and yawed 6 deg, and shoved it through the approach).
+    names = Robot().actuated  # the plan's joint order (the planner's default robot, as exemplar.run plans with)
+    size = float(np.max(np.linalg.norm(vertices[:, None, :] - vertices[None, :, :], axis=2)))
+    across = PLACEMENT_ACROSS_M + size * math.sin(PLACEMENT_YAW_RAD) + FIRST_POSTURE_GAP_M
+    hands = sorted({c["hand"] for c in moved})
+    others = sorted({c["hand"] for c in summary["contacts"]} - set(hands))
+    along = np.sign(push[0]) * np.array(scene["plane_x"], float)
+    pushed, m_push = plan_moved(along, PUSH_MARGIN_FACTOR * margin, "first-posture-push")
+    # The waist stays as planned for the expected place (taking it from the
+    # plan for the pushed box swung the press arm 40-60 mm into the hexagon),
+    # and so the push arm's joints from that plan, on this waist, leave the push
+    # hand about a third nearer the face than planned (measured on box-30x52:
+    # 8.4 of 12.4 cm, 5.5 mm inside a box 8 cm along, 8 cm farther, yawed
+    # 10 deg): the push plan is made for PUSH_MARGIN_FACTOR times the margin.
+    # (Moving the nearer box as far along as the pushed one put the press
+    # forearm back into the box: 36 mm on box-30x52, 81 mm on the hexagon.)
+    groups = [(hands, pushed)]
+    if others:
+        nearer, m_near = plan_moved(np.array(scene["axis"], float), across, "first-posture-near")
+        # Each of those arms from whichever plan leaves it clearer of both the
+        # expected box and the box that much nearer (on the expected place's
+        # waist the nearer plan's arm once started 19 mm inside the expected box).
+        robot = Robot()
+        target = json.loads(pathlib.Path(args.target).read_text())["object"]
+        tv, td = np.array(target["vertices"], float), float(target["depth"])
+        shift = m_near * np.array(scene["axis"], float)
+        for h in others:
+            def clear(source):
+                q = nominal["q"][0].astype(float).copy()
+                idx = arm_joints(h, names)
+                q[idx] = source["q"][0][idx]
+                pts = arm_points(robot, q, h)
+                return min(box_clearance(pts, tv, td, scene), box_clearance(pts, tv, td, scene, shift))
+            idx = arm_joints(h, names)
+            branch = float(np.max(np.abs(nearer["q"][0][idx] - nominal["q"][0][idx])))
+            # another IK branch (measured: l_shoulder_roll 3.1 rad away) would make the ARM
+            # approach swing the arm round at the velocity limit (a velocity_limit fault)
+            pick = nearer if branch <= MAX_ARM_CHANGE_RAD and clear(nearer) >= clear(nominal) else nominal
+            groups.append(([h], pick))
+            if pick is nominal:
+                others = [o for o in others if o != h]
+                log(f"  first posture: the {h} arm as planned for the expected place (clearer there)")
+    qcols = [c for c in range(len(nominal.kinds)) if nominal.kinds[c] == 1]  # kind 1: q, index = joint
+    for group, source in groups:
+        for h in group:
+            for j in arm_joints(h, names):
+                c = next(c for c in qcols if nominal.indices[c] == j)
+                col = nominal.samples[:, c].copy()
+                col[0] = float(source.samples[0, c])
+                # the channel's quantisation again, over its new range (docs/plan-format.md: v = offset + scale raw)
+                lo, hi = float(col.min()), float(col.max())
+                scale = np.float32(max(hi - lo, 1e-6) / 65000.0)
+                offset = np.float32(0.5 * (lo + hi))
+                nominal.scale[c], nominal.offset[c] = scale, offset
+                nominal.raw[:, c] = np.clip(np.round((col - float(offset)) / float(scale)), -32768, 32767).astype(np.int16)
+    path.write_bytes(write_plan(nominal))
+    log(f"  first posture: the {', '.join(hands)} hand{'s' if len(hands) > 1 else ''} of the starting contacts "
+        f"{m_push * 100:.1f} cm off the expected box"
+        + (f"; the {', '.join(others)} arm as planned for it {m_near * 100:.1f} cm nearer the robot" if others else ""))
+    return path
 
 
 def plan_before_start(args, out: pathlib.Path, plan_args):
