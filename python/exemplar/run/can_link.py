@@ -45,7 +45,6 @@ from exemplar.run.link import Link, NoAnswer, Refused, RunError, log
 
 CAN_IF_DEFAULT = "vcan0,vcan1,vcan2,vcan3,vcan4"
 PERIOD_S = 1e-3  # exemplar-fw's default --rate-hz 1000: lockstep step k is at k ms of simulated time
-APPROACH_S = 1.0  # exemplar-fw's default --approach-s
 CONTACT_RAMP_S = 0.3  # and its --contact-ramp-s (ARMED's guarded close, after the approach)
 STATE_NAMES = {s.value: s.name for s in State}
 COMMANDS = {c.name.lower(): c.value for c in Cmd}
@@ -257,7 +256,8 @@ class CanLink(Link):
         # Lockstep waits long for the other side (a stalled vCPU under TCG, a loaded host);
         # a step whose 17 FEEDBACK frames are split by a stall waits for the rest.
         fw_args = [str(BIN / "exemplar-fw"), "--transport", "can", "--can-if", can_if, "--lockstep",
-                   "--lockstep-timeout-s", str(args.lockstep_timeout_s), "--can-step-timeout-s", str(args.lockstep_timeout_s)]
+                   "--lockstep-timeout-s", str(args.lockstep_timeout_s), "--can-step-timeout-s", str(args.lockstep_timeout_s),
+                   "--approach-s", str(args.approach_s)]
         self.procs["exemplar-fw"] = (subprocess.Popen(fw_args, stdout=fw_log, stderr=subprocess.STDOUT), out / "fw.log")
         self.host = host = CanHost(ifaces[0], float(args.timeout_s), self.procs)
         self.box_samples = host.box_samples
@@ -335,7 +335,7 @@ class CanLink(Link):
         return up
 
     def wait_approach(self, armed) -> None:
-        self.host.wait_status(lambda s: s.cycles >= armed.cycles + (APPROACH_S + CONTACT_RAMP_S) / PERIOD_S + 2,
+        self.host.wait_status(lambda s: s.cycles >= armed.cycles + (self.args.approach_s + CONTACT_RAMP_S) / PERIOD_S + 2,
                               "the approach and the guarded close")
 
     def fault_detail(self, status) -> str:

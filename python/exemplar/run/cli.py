@@ -53,6 +53,12 @@ def parser() -> argparse.ArgumentParser:
                     help="LCM only: all, lcm-logger records every channel into OUT/run.lcm (replay with lcm-logplayer); "
                          "truth, the simulator writes only its sim_truth_t there and this process keeps the firmware's "
                          "statuses: no logger reading every packet (for batches of trials; about 0.7 CPU s less a trial)")
+    ap.add_argument("--approach-s", type=float, default=2.0,
+                    help="s the firmware's ARM approach takes from the simulator's first posture to the plan's "
+                         "(exemplar-fw --approach-s). 2, not the firmware's 1: the first posture stands the hands "
+                         "up to ~18 cm off a box that may sit 8 cm / 10 deg from where it is expected, and a 1 s "
+                         "joint-space sweep from there met the box at up to 225 N (a seeded 20-object campaign: "
+                         "12 of 17 planned runs succeeded with 1 s, 14 with 2 s)")
     ap.add_argument("--lockstep-timeout-s", type=float, default=2.0,
                     help="s either side waits for the other in lockstep before stepping on its own (and faulting)")
     ap.add_argument("--no-plots", dest="plots", action="store_false",

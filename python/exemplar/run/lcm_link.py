@@ -88,7 +88,7 @@ class LcmLink(Link):
                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         # Lockstep waits long for the other side: a 100 ms stall of a process on
         # this shared machine made the simulator go limp mid-tumble in a trial.
-        fw_args = ["--transport", "lcm", "--lcm-url", LCM_URL, "--quiet"] + \
+        fw_args = ["--transport", "lcm", "--lcm-url", LCM_URL, "--quiet", "--approach-s", str(args.approach_s)] + \
             ([] if args.realtime else ["--lockstep", "--lockstep-timeout-s", str(args.lockstep_timeout_s)])
         self.fw = FirmwareProcess(BIN / "exemplar-fw", fw_args + list(args.fw_arg or ()), ns=ns, log_dir=out)
         lc = ns.lcm()
