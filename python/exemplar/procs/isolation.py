@@ -47,7 +47,7 @@ import tempfile
 import time
 
 from exemplar.procs.netns import LCM_URL as NETNS_URL, NetNamespace, NetnsError
-from exemplar.procs.process import stop_processes
+from exemplar.procs.process import ChildGroup
 
 MODES = ("auto", "netns", "url")
 PORT_BASE = 17100   # url isolation's ports: PORT_BASE .. PORT_BASE + PORT_SLOTS - 1
@@ -59,31 +59,19 @@ class IsolationError(RuntimeError):
     """No isolation of the asked kind can be had here; the message says why and what would fix it."""
 
 
-class Isolation:
+class Isolation(ChildGroup):
     """What the links and tests use: the run's LCM URL and its processes."""
 
     kind = "?"
     url = ""
 
     def __init__(self):
-        self._children: list[subprocess.Popen] = []
+        super().__init__()
 
     def describe(self) -> str:
         return f"{self.kind} isolation, LCM {self.url}"
 
-    # -- processes -----------------------------------------------------------------
-    def command(self, argv) -> list[str]:
-        """argv as it must be run to be inside the isolation."""
-        return [str(a) for a in argv]
-
-    def popen(self, argv, **kwargs) -> subprocess.Popen:
-        """subprocess.Popen of argv, isolated; stopped by close() if still running."""
-        p = subprocess.Popen(self.command(argv), **kwargs)
-        self._children.append(p)
-        return p
-
-    def run(self, argv, **kwargs) -> subprocess.CompletedProcess:
-        return subprocess.run(self.command(argv), **kwargs)
+    # -- processes: ChildGroup's popen / run (command: argv as is) -------------------
 
     # -- this process's sockets -------------------------------------------------------
     @contextlib.contextmanager
@@ -104,7 +92,7 @@ class Isolation:
 
     # -- teardown ------------------------------------------------------------------
     def close(self, timeout: float = 3.0) -> None:
-        stop_processes(self._children, timeout)
+        self.stop_children(timeout)
         self._children = []
 
     def __enter__(self):

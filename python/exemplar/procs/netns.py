@@ -30,7 +30,7 @@ import subprocess
 import sys
 import threading
 
-from exemplar.procs.process import stop_process, stop_processes
+from exemplar.procs.process import ChildGroup, stop_process
 
 LCM_URL = "udpm://239.255.76.67:7667?ttl=0"
 
@@ -66,7 +66,7 @@ def _setns(fd: int) -> None:
         raise NetnsError(f"setns(CLONE_NEWNET) failed: {os.strerror(err)}")
 
 
-class NetNamespace:
+class NetNamespace(ChildGroup):
     """A private network namespace (loopback + multicast route) owned by a holder process."""
 
     def __init__(self, timeout: float = 5.0):
@@ -83,7 +83,7 @@ class NetNamespace:
                              f"(exit {self._holder.returncode}): {err.strip() or 'no output'}")
         self.pid = self._holder.pid
         self.path = f"/proc/{self.pid}/ns/net"
-        self._children: list[subprocess.Popen] = []
+        ChildGroup.__init__(self)
 
     @staticmethod
     def available() -> tuple[bool, str]:
@@ -102,15 +102,6 @@ class NetNamespace:
     def command(self, argv) -> list[str]:
         """argv prefixed so that it runs inside the namespace."""
         return ["nsenter", f"--net={self.path}", "--", *map(str, argv)]
-
-    def popen(self, argv, **kwargs) -> subprocess.Popen:
-        """subprocess.Popen of argv inside the namespace; stopped by close() if still running."""
-        p = subprocess.Popen(self.command(argv), **kwargs)
-        self._children.append(p)
-        return p
-
-    def run(self, argv, **kwargs) -> subprocess.CompletedProcess:
-        return subprocess.run(self.command(argv), **kwargs)
 
     # -- this process's sockets -------------------------------------------------------
     @contextlib.contextmanager
@@ -143,7 +134,7 @@ class NetNamespace:
 
     # -- teardown ------------------------------------------------------------------
     def close(self, timeout: float = 3.0) -> None:
-        stop_processes(self._children, timeout)
+        self.stop_children(timeout)
         stop_process(self._holder, timeout)
 
     def __enter__(self):

@@ -1,6 +1,7 @@
 """Stopping a child process, written once: every part of the host runtime (the
 closed-loop links, the network namespace, the firmware client, the vcan
-scenarios) stops its processes through stop_process, and waits for a logger to drain with wait_quiet."""
+scenarios) stops its processes through stop_process, and waits for a logger to drain with wait_quiet;
+ChildGroup: the processes one isolation (a namespace, an LCM URL) started, stopped together."""
 from __future__ import annotations
 
 import pathlib
@@ -40,3 +41,26 @@ def wait_quiet(path, quiet_s: float = 1.0, cap_s: float = 120.0) -> None:
         elif time.monotonic() - t_size >= quiet_s:
             return
         time.sleep(0.1)
+
+
+class ChildGroup:
+    """Processes started through `command(argv)` (what a subclass prefixes, e.g. nsenter), kept so
+    that stop_children() stops whichever still run."""
+
+    def __init__(self):
+        self._children: list[subprocess.Popen] = []
+
+    def command(self, argv) -> list[str]:
+        return [str(a) for a in argv]
+
+    def popen(self, argv, **kwargs) -> subprocess.Popen:
+        """subprocess.Popen of command(argv); stopped by stop_children() if still running."""
+        p = subprocess.Popen(self.command(argv), **kwargs)
+        self._children.append(p)
+        return p
+
+    def run(self, argv, **kwargs) -> subprocess.CompletedProcess:
+        return subprocess.run(self.command(argv), **kwargs)
+
+    def stop_children(self, timeout: float = 3.0) -> None:
+        stop_processes(self._children, timeout)
