@@ -262,6 +262,25 @@ def test_start_refused_for_another_reason_is_a_part_not_answering(tmp_path, caps
     assert "START refused" in capsys.readouterr().err
 
 
+def test_a_fault_in_the_approach_is_judged_a_failure_not_a_silent_part(tmp_path, capsys):
+    """The firmware faults while ARMED (e.g. a hand sweeping into the box trips the velocity limit):
+    START is refused with WRONG_STATE; the run is judged (exit 1, final state FAULT), not exit 3."""
+    args = make_args(tmp_path)
+    link = FakeLink(args, pathlib.Path(args.out))
+
+    def command(name, timeout=None, **g):
+        if name == "start":
+            link.fw.state, link.fw.fault_bits = State.FAULT, int(Fault.VELOCITY_LIMIT)
+        return FakeLink.command(link, name, timeout, **g)
+
+    link.command = command
+    judge = FakeJudge()
+    assert sequence.exit_status(args, link, planner=FakePlanner(), judge=judge) == 1
+    assert judge.calls and judge.calls[0]["final_state"] == "FAULT"
+    err = capsys.readouterr().err
+    assert "faulted in the ARM approach" in err and f"bits 0x{int(Fault.VELOCITY_LIMIT):x}" in err
+
+
 @pytest.mark.parametrize("hang, what", [
     ("start", "the first joint state reaching the firmware"),
     (State.RUNNING, "the firmware reaching DONE (or FAULT)"),

@@ -37,14 +37,26 @@ START_TRIES = 50  # START refused for the approach this often: the approach did 
 PLANNER = types.SimpleNamespace(before_start=planning.plan_before_start, plan_for=planning.plan_for)
 
 
+class FaultedBeforeStart(Exception):
+    """The firmware faulted during the ARM approach, so START was refused: a run that failed (judged,
+    exit 1), not a part that did not answer."""
+
+    def __init__(self, status):
+        super().__init__(f"fault bits 0x{status.fault_bits:x}")
+        self.status = status
+
+
 def start_when_approached(link: Link, timeout: float):
     """START, again every link.retry_pause s while the firmware refuses it with APPROACH (or its
-    answer is lost), for at most `timeout` s and START_TRIES tries; RunError(3) otherwise."""
+    answer is lost), for at most `timeout` s and START_TRIES tries; RunError(3) otherwise;
+    FaultedBeforeStart when the firmware faulted in the approach."""
     deadline = time.monotonic() + timeout
     for tries in range(1, START_TRIES + 1):
         try:
             return link.command("start", timeout=link.start_timeout)
         except Refused as e:
+            if e.reason == Refuse.WRONG_STATE and e.status.state == State.FAULT:
+                raise FaultedBeforeStart(e.status)
             if e.reason != Refuse.APPROACH:
                 raise RunError(3, str(e))
             last = e
@@ -92,12 +104,16 @@ def run(args, link: Link, planner=PLANNER, judge=judging.judge) -> int:
         log("armed: approaching the plan's first posture")
         link.mark("armed")
         link.wait_approach(armed)
-        start_when_approached(link, args.timeout_s)
-        log(f"running the {duration:.2f} s plan")
-        link.mark("started")
-        t_start_status = link.status.utime
-        link.wait_status(lambda s: s.state in (State.DONE, State.FAULT), "the firmware reaching DONE (or FAULT)",
-                         timeout=args.timeout_s + duration * 20)
+        try:
+            start_when_approached(link, args.timeout_s)
+            log(f"running the {duration:.2f} s plan")
+            link.mark("started")
+            t_start_status = link.status.utime
+            link.wait_status(lambda s: s.state in (State.DONE, State.FAULT), "the firmware reaching DONE (or FAULT)",
+                             timeout=args.timeout_s + duration * 20)
+        except FaultedBeforeStart as e:
+            log("the firmware faulted in the ARM approach: START refused, judging the run as it stands")
+            t_start_status = e.status.utime
         if link.status.state == State.FAULT:
             log(f"firmware FAULT: bits 0x{link.status.fault_bits:x}{link.fault_detail(link.status)}")
         link.mark("done")
