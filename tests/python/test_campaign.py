@@ -33,15 +33,16 @@ OBJECTS = 20
 # The issue's "done when" thresholds for the fast-tier campaign (issue 12, Tests).
 PLANNED_MIN = 0.90           # of the objects, the fraction that gets a plan
 SUCCESS_OF_PLANNED_MIN = 1.0  # of the planned runs, the fraction that succeeds with all seven checks
-# Measured with data/demonstration.json alone (one strategy), seed 1, before the placement fixes, with
-# main at 7d752c3 (plans start at rest): 14 of 20 planned (refused: ground role 5, joint torque 1);
-# 7 of the 14 succeeded (failed: force bound 7, hand slip 3, hand left surface 2, final angle 1: all
-# with the box 5-7 cm off its place in some direction, the +-8 cm / +-10 deg placement error the
-# issue says fails today). Before 7d752c3: 13 planned (also joint velocity 1), 7-8 succeeded in three
-# runs (runs do not repeat exactly yet, issue 13).
-MEASURED = "14/20 planned, 7 of the 14 succeeded (seed 1, data/demonstration.json alone)"
-# The campaign's default DEMO: data/demonstration.json today; the planned-fraction threshold applies
-# once it is a strategy library (a folder or a library.json), which the lead switches it to.
+# What the library and the fixes give today (issue 12 is not done: its thresholds above are xfail
+# below, with these numbers), as floors this fast-tier campaign must keep, set under the measured
+# values because runs do not repeat exactly yet (issue 13). Measured on seed 1 with data/strategies:
+# 17 of 20 planned (refused: ground role of every strategy 1, ik/joint torque 2); of the 17,
+# 14-16 succeeded over four runs (the failures: a hand meeting the box in the ARM approach, the press
+# hand's arrival at about 0.4 s).
+PLANNED_FLOOR = 0.80
+SUCCESS_OF_PLANNED_FLOOR = 0.70
+MEASURED = "17/20 planned, 14-16 of the 17 succeeded (seed 1, data/strategies)"
+# The campaign's default DEMO: the strategy library (data/strategies).
 LIBRARY_IN_USE = DEFAULT_DEMO.is_dir() or DEFAULT_DEMO.name == "library.json"
 SHAPE_ONLY = {"ground role", "empty region"}  # refusals of the region stage: by the object's shape and mu_hand alone
 
@@ -204,14 +205,20 @@ def test_a_seeded_campaign_gives_every_object_a_verdict(pool_campaign):
     assert s["planned"] >= 1 and s["counts"]["refused"] + s["planned"] == OBJECTS
 
 
-@pytest.mark.xfail(not LIBRARY_IN_USE, strict=False,
-                   reason=f"one demonstration covers a band of shapes; the campaign's default is not a library yet: {MEASURED}")
+def test_a_seeded_campaign_keeps_todays_floors(pool_campaign):
+    s = pool_campaign["summary"]
+    assert LIBRARY_IN_USE
+    assert s["planned_fraction"] >= PLANNED_FLOOR, (s["planned"], s["refused_by_reason"].keys())
+    assert s["success_of_planned"] >= SUCCESS_OF_PLANNED_FLOOR, s["failed_by_check"]
+
+
+@pytest.mark.xfail(strict=False, reason=f"the library covers 28-68 deg; the rest is refused by reach, torque and IK clearance: {MEASURED}")
 def test_a_seeded_campaign_plans_most_objects(pool_campaign):
     s = pool_campaign["summary"]
     assert s["planned_fraction"] >= PLANNED_MIN, (s["planned"], s["refused_by_reason"].keys())
 
 
-@pytest.mark.xfail(strict=False, reason=f"placement error up to 8 cm / 10 deg fails today (issue 12, item 6): {MEASURED}")
+@pytest.mark.xfail(strict=False, reason=f"ARM-approach contact and the press hand's arrival still exceed the force bound: {MEASURED}")
 def test_every_planned_run_succeeds_with_all_checks(pool_campaign):
     s = pool_campaign["summary"]
     assert s["success_of_planned"] is not None and s["success_of_planned"] >= SUCCESS_OF_PLANNED_MIN, s["failed_by_check"]

@@ -38,7 +38,11 @@ PLACEMENT_ALONG_M = 0.08    # along the tumble direction (plane_x)
 PLACEMENT_ACROSS_M = 0.08   # across it (the tumble axis)
 PLACEMENT_YAW_RAD = math.radians(10.0)
 FIRST_POSTURE_GAP_M = 0.01  # and then this much air
-PUSH_MARGIN_FACTOR = 1.5    # clear_first_posture: what the push arm loses on the expected place's waist
+# clear_first_posture: the push plan is made for this times the margin. 1.5 covered what the push arm
+# loses on the expected place's waist at the range's far corner, but a hand that far out swept into
+# misplaced boxes in the ARM approach: a 200-object campaign (seed 1212) had 27 runs over the force
+# bound (most during the approach) with 1.5 and 10 with 1.0; success of planned 72 % -> 84 %.
+PUSH_MARGIN_FACTOR = 1.0
 MAX_ARM_CHANGE_RAD = 1.2    # an inactive arm from the nearer-box plan only if no joint moves more
 
 
