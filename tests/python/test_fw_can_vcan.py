@@ -158,6 +158,7 @@ def replay_over_lcm(ns, plan_file, r, rows, approach):
     import time
 
     fw = FirmwareProcess(FW, ["--transport", "lcm", "--lcm-url", ns.url, "--lockstep", "--approach-s", approach,
+                              "--contact-ramp-s", 0,  # as the CAN scenario "run" (tests/vcan/fw_scenarios.py)
                               "--plan", plan_file], ns=ns)
     lc = ns.lcm()
     link = FirmwareLink(lc)

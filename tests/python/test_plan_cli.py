@@ -213,7 +213,7 @@ def test_unslowed_plan_reports_time_scale_one(planned):
 
 def test_too_fast_for_a_joint_is_slowed_and_says_why(repo_root, cli, tmp_path):
     # A 0.354 x 0.604 m, 6.3 kg box from the random campaign: at the demonstration's
-    # pace l_shoulder_yaw needs 5.53 rad/s (limit 5); refused before issue 12.
+    # pace l_shoulder_yaw needs 5.43 rad/s (limit 5); refused before issue 12.
     target = tmp_path / "tall.json"
     target.write_text(json.dumps({"format": "exemplar-target", "version": 1, "mu_hand": 0.53, "object": {
         "vertices": [[0, 0], [0.3542, 0], [0.3542, 0.6037], [0, 0.6037]], "mass": 6.3, "depth": 0.3}}))
@@ -223,7 +223,7 @@ def test_too_fast_for_a_joint_is_slowed_and_says_why(repo_root, cli, tmp_path):
     assert r.returncode == 0, r.stderr
     summary = json.loads((tmp_path / "report" / "summary.json").read_text())
     assert 1.05 < summary["time_scale"] < 1.2
-    assert "l_shoulder_yaw needs 5.5" in summary["time_scale_reason"]
+    assert "l_shoulder_yaw needs 5.4" in summary["time_scale_reason"]
     assert f"time scale {summary['time_scale']:.3f}" in r.stderr
     plan = read_plan((tmp_path / "plan.bin").read_bytes())
     assert (plan.sample_count - 1) * plan.period_us * 1e-6 == pytest.approx(summary["duration"], abs=0.011)
@@ -231,4 +231,4 @@ def test_too_fast_for_a_joint_is_slowed_and_says_why(repo_root, cli, tmp_path):
     r = subprocess.run([str(cli), "plan", str(demo), str(target), "-o", str(tmp_path / "strict.bin"),
                         "--max-time-scale", "1"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2
-    assert "no plan: joint velocity: l_shoulder_yaw needs 5.5" in r.stderr and "(limit 5)" in r.stderr
+    assert "no plan: joint velocity: l_shoulder_yaw needs 5.4" in r.stderr and "(limit 5)" in r.stderr

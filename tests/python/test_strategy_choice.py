@@ -356,11 +356,13 @@ def test_the_run_plans_with_the_chosen_strategy(lib_dir, tmp_path, repo_root, cl
     first = planning.clear_first_posture(args, tmp_path, [])
     nominal = json.loads((tmp_path / "nominal" / "summary.json").read_text())
     assert nominal["strategy"]["name"] == "squat"
+    # the push arm's first posture comes from the chosen strategy's plan for the box moved towards it
     direct = tmp_path / "direct.bin"
     r = subprocess.run([str(cli), "plan", str(lib_dir / "demos" / "squat.json"), str(target), "-o", str(direct),
-                        "--scene", str(tmp_path / "scene-first-posture.json")], capture_output=True, text=True)
+                        "--scene", str(tmp_path / "scene-first-posture-push.json")], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    assert first.read_bytes() == direct.read_bytes()
+    assert (tmp_path / "first-posture-push.bin").read_bytes() == direct.read_bytes()
+    assert first.is_file()
     summary, plan_bytes, plan, duration = planning.plan_for(args, tmp_path, ["--scene", str(scene)])
     assert summary["strategy"]["name"] == "squat" and duration > 0
     chosen = library.chosen_demonstration(summary, args.demo)

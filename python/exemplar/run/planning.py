@@ -134,9 +134,10 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
         return path
     pivot = np.array(scene["pivot"], float)
 
-    def plan_moved(direction, size, name):
+    def plan_moved(direction, size, name, accept=lambda plan: True):
         """Row 0 of the plan for the box moved `size` along `direction` (less if the robot cannot take
-        it: the plan for the box as seen decides what it can do; this is only where it waits)."""
+        it, or `accept` refuses the plan: the plan for the box as seen decides what it can do; this is
+        only where it waits); the nominal plan (moved 0) if no size will do."""
         for m in (size, 0.75 * size, 0.5 * size, 0.25 * size):
             sc = dict(scene, pivot=list(pivot + m * direction))
             spath = out / f"scene-{name}.json"
@@ -144,10 +145,28 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
             try:
                 # the chosen strategy's own demonstration: the first posture is that strategy's
                 make_plan(chosen, args.target, out, plan_args + ["--scene", str(spath)], name=name, report=False)
-                return read_plan((out / f"{name}.bin").read_bytes()), m
+                plan = read_plan((out / f"{name}.bin").read_bytes())
             except RunError:
                 if m == 0.25 * size:
                     raise
+                continue
+            if accept(plan):
+                return plan, m
+            # another branch: a smaller move lands between the branches (measured: the right hand
+            # 6.4 mm inside box-flat-infeasible, 205 N held by the brakes); wait as planned instead
+            break
+        return nominal, 0.0
+
+    def same_branch(hs):
+        """The plan's first posture keeps the arms of `hs` on the nominal plan's IK branch: an arm
+        on another branch made the 2 s ARM approach swing it round (r_shoulder_pitch -0.5 -> 1.5 rad,
+        r_shoulder_roll 2.2 -> 1.1: a velocity-limit fault 0.94 s into the approach, flat-push-press
+        on box-flat-infeasible)."""
+        idx = [j for h in hs for j in arm_joints(h, names)]
+
+        def ok(plan):
+            return float(np.max(np.abs(plan["q"][0][idx] - nominal["q"][0][idx]))) <= MAX_ARM_CHANGE_RAD
+        return ok
 
     # The starting contacts' arms: for the box moved towards their hands; the
     # others (their hands at the approach stand-off above or beside the box):
@@ -162,7 +181,7 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
     hands = sorted({c["hand"] for c in moved})
     others = sorted({c["hand"] for c in summary["contacts"]} - set(hands))
     along = np.sign(push[0]) * np.array(scene["plane_x"], float)
-    pushed, m_push = plan_moved(along, PUSH_MARGIN_FACTOR * margin, "first-posture-push")
+    pushed, m_push = plan_moved(along, PUSH_MARGIN_FACTOR * margin, "first-posture-push", same_branch(hands))
     # The waist stays as planned for the expected place (taking it from the
     # plan for the pushed box swung the press arm 40-60 mm into the hexagon),
     # and so the push arm's joints from that plan, on this waist, leave the push
