@@ -15,6 +15,7 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(EXEMPLAR_VENV ${CMAKE_SOURCE_DIR}/.venv CACHE PATH "Project Python venv")
 
 add_subdirectory(lcmtypes)
+add_subdirectory(lcm_filter)
 add_subdirectory(can)
 add_subdirectory(firmware)
 # C++ libraries, bottom up: common <- robot <- planner; the simulator links common only.

@@ -67,9 +67,3 @@ add_custom_command(
   COMMENT "gen_fw_codes.py: fw_codes.h -> python/exemplar/formats/fw_codes.py")
 add_custom_target(exemplar_fw_codes_py ALL DEPENDS ${FW_CODES_PY})
 
-# The kernel-side channel filter on an LCM receive socket (filter/lcm_channel_filter.h),
-# shared by exemplar-fw and exemplar-sim.
-add_library(exemplar_lcm_filter STATIC filter/lcm_channel_filter.c)
-target_include_directories(exemplar_lcm_filter PUBLIC filter)
-target_compile_options(exemplar_lcm_filter PRIVATE -Wall -Wextra -Werror)
-set_target_properties(exemplar_lcm_filter PROPERTIES POSITION_INDEPENDENT_CODE ON)
