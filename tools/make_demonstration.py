@@ -281,6 +281,9 @@ def library(demo_path: pathlib.Path, folder: pathlib.Path, rate: float) -> dict:
             "description": ("Exemplar's strategy library (docs/strategy-library.md): demonstrations that place the "
                             "hands differently, each on its own object; the planner plans with each and uses the "
                             "best. Written by tools/make_demonstration.py."),
+            # One friction for a target that gives none, whichever strategy plans it: the
+            # canonical demonstration's (docs/strategy-library.md).
+            "target_mu_hand": CANONICAL.mu_hand,
             "strategies": entries}
 
 

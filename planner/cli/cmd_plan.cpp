@@ -114,7 +114,7 @@ int run_plan(const PlanArgs& a) {
   const std::vector<std::string> demo_paths(a.inputs.begin(), a.inputs.end() - 1);
   const std::string& target_path = a.inputs.back();
   const Library library = read_library(demo_paths);
-  const Target target = parse_file(target_path, parse_target);
+  const Target given_target = parse_file(target_path, parse_target);
   const RobotModel robot = RobotModel::load(a.robot);
   const Scene scene = Scene::load(a.scene);
   PlanOptions opt = a.options;
@@ -123,6 +123,7 @@ int run_plan(const PlanArgs& a) {
   if (library.single_demonstration) {
     // One demonstration: the output of the planner before libraries existed.
     const Strategy& s = library.strategies[0];
+    const Target& target = given_target;
     std::fprintf(stderr, "planning %s -> %s on %s (%zu joints)\n", demo_paths[0].c_str(), target_path.c_str(),
                  robot.name().c_str(), robot.dof());
     const auto t0 = std::chrono::steady_clock::now();
@@ -140,6 +141,11 @@ int run_plan(const PlanArgs& a) {
 
   std::fprintf(stderr, "planning %s (%zu strategies) -> %s on %s (%zu joints)\n", library.source.c_str(),
                library.strategies.size(), target_path.c_str(), robot.name().c_str(), robot.dof());
+  Target target = given_target;
+  if (!target.mu_hand) {
+    target.mu_hand = library.target_mu_hand;
+    std::fprintf(stderr, "  the target gives no mu_hand: every strategy plans with the library's %g\n", *target.mu_hand);
+  }
   const StrategyChoice choice = choose_strategy(library, target, robot, scene, opt);
   for (const StrategyOutcome& o : choice.outcomes) std::fprintf(stderr, "  %s\n", outcome_line(o).c_str());
   if (choice.best < 0) {

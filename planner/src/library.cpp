@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <set>
 
 namespace exemplar {
@@ -73,6 +74,11 @@ Library parse_library_file(const std::string& path, const Json& doc) {
       lib.reference_half_diagonal_m = number(doc["reference_half_diagonal_m"], "reference_half_diagonal_m");
       if (!(lib.reference_half_diagonal_m > 0)) throw InputError("reference_half_diagonal_m", "must be > 0");
     }
+    std::optional<double> target_mu;
+    if (doc.contains("target_mu_hand")) {
+      target_mu = number(doc["target_mu_hand"], "target_mu_hand");
+      if (!(*target_mu >= 0)) throw InputError("target_mu_hand", "friction coefficient must be >= 0");
+    }
     const Json& list = member(doc, "strategies", "");
     if (!list.is_array()) throw InputError("strategies", std::string("expected a list, got ") + type_name(list));
     if (list.empty()) throw InputError("strategies", "a library needs at least one strategy");
@@ -104,6 +110,7 @@ Library parse_library_file(const std::string& path, const Json& doc) {
       }
       lib.strategies.push_back(std::move(s));
     }
+    lib.target_mu_hand = target_mu.value_or(lib.strategies.front().demo.mu_hand);
   } catch (const InputError& e) {
     rethrow_in(path, e);
   }
@@ -131,6 +138,7 @@ Library read_folder(const std::string& path) {
   }
   if (lib.strategies.empty())
     throw InputError(path, "no library.json and no \"exemplar-demonstration\" *.json in this folder");
+  lib.target_mu_hand = lib.strategies.front().demo.mu_hand;
   return lib;
 }
 
@@ -148,6 +156,7 @@ Library read_library(const std::vector<std::string>& paths) {
     lib.single_demonstration = true;
     Strategy s = demonstration_strategy(p);
     lib.strategies.push_back(std::move(s));
+    lib.target_mu_hand = lib.strategies.front().demo.mu_hand;
     return lib;
   }
   Library lib;
@@ -159,6 +168,7 @@ Library read_library(const std::vector<std::string>& paths) {
     lib.source += (lib.source.empty() ? "" : " ") + normal(p);
     lib.strategies.push_back(std::move(s));
   }
+  lib.target_mu_hand = lib.strategies.front().demo.mu_hand;
   return lib;
 }
 

@@ -46,9 +46,11 @@ std::shared_ptr<const Plan> on_heap(Plan&& plan) {
 
 }  // namespace
 
-StrategyChoice choose_strategy(const Library& library, const Target& target, const RobotModel& robot,
+StrategyChoice choose_strategy(const Library& library, const Target& given, const RobotModel& robot,
                                const Scene& scene, const PlanOptions& options) {
   StrategyChoice choice;
+  Target target = given;
+  if (!target.mu_hand) target.mu_hand = library.target_mu_hand;
   for (const Strategy& s : library.strategies) {
     StrategyOutcome o;
     o.name = s.name;

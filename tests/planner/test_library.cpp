@@ -62,6 +62,25 @@ TEST(Library, ReadsLibraryJsonWithPathsRelativeToIt) {
   EXPECT_DOUBLE_EQ(one.reference_half_diagonal_m, 0.27);
 }
 
+TEST(Library, TargetFrictionIsTheLibrarysOrElseTheFirstDemonstrations) {
+  const fs::path d = test_dir();
+  Json grippy = shipped_doc();
+  grippy["mu_hand"] = 0.9;
+  write(d / "grippy.json", grippy);
+  write(d / "shipped.json", shipped_doc());
+  // A folder: its demonstrations sorted by name, the first (grippy, 0.9) gives it.
+  EXPECT_DOUBLE_EQ(read_library({d.string()}).target_mu_hand, 0.9);
+  EXPECT_DOUBLE_EQ(read_library({(d / "shipped.json").string(), (d / "grippy.json").string()}).target_mu_hand, 0.5);
+  EXPECT_DOUBLE_EQ(read_library({(d / "grippy.json").string()}).target_mu_hand, 0.9);
+  Json doc = {{"format", "exemplar-library"}, {"version", 1}, {"target_mu_hand", 0.35},
+              {"strategies", {{{"name", "g"}, {"demonstration", "grippy.json"}}}}};
+  write(d / "library.json", doc);
+  EXPECT_DOUBLE_EQ(read_library({d.string()}).target_mu_hand, 0.35);
+  doc["target_mu_hand"] = -0.1;
+  write(d / "library.json", doc);
+  EXPECT_NE(error_of({d.string()}).find("library.json: target_mu_hand"), std::string::npos) << error_of({d.string()});
+}
+
 TEST(Library, FolderWithoutLibraryJsonTakesItsDemonstrationsSorted) {
   const fs::path d = test_dir();
   write(d / "zeta.json", shipped_doc());

@@ -17,6 +17,7 @@ import random
 import re
 import subprocess
 import sys
+import types
 
 import pytest
 
@@ -370,12 +371,38 @@ def test_the_run_plans_with_the_chosen_strategy(lib_dir, tmp_path, repo_root, cl
     assert [c.name for c in demonstration.contacts(demonstration.read(chosen))] == ["push", "press"]
 
 
-def test_trials_take_the_chosen_strategys_friction(lib_dir, tmp_path, repo_root):
-    from exemplar.run import trials
+def test_a_target_without_friction_gets_the_librarys_for_every_strategy(run_plan, repo_root, tmp_path):
+    """One surface, one friction: every strategy plans a target that gives no mu_hand with the
+    library's target_mu_hand (else the first demonstration's), and the trials and the closed loop
+    take that value (the simulator is told it), not the chosen demonstration's own."""
+    from exemplar.run import planning, trials
 
     gen = load_generator(repo_root)
-    gen.write(tmp_path / "lib" / "slim.json", generated(gen, 0.26, 0.50, mu_hand=0.7))
-    (tmp_path / "lib" / "shipped.json").write_text((repo_root / "data" / "demonstration.json").read_text())
-    target = box_target(tmp_path / "t.json", 0.24, 0.49)  # only slim covers it
-    assert trials.demo_mu_hand(tmp_path / "lib", target, tmp_path / "out") == 0.7
-    assert trials.demo_mu_hand(repo_root / "data" / "demonstration.json", target, tmp_path / "out") == 0.5
+    lib = tmp_path / "lib"
+    gen.write(lib / "slim.json", generated(gen, 0.26, 0.50, mu_hand=0.7))
+    (lib / "shipped.json").write_text((repo_root / "data" / "demonstration.json").read_text())
+    target = box_target(tmp_path / "t.json", 0.24, 0.49)  # only slim covers it, at mu 0.5 and at 0.7
+    r = run_plan("plan", str(lib), str(target), "-o", str(tmp_path / "p.bin"), "--report", str(tmp_path / "rep"),
+                 "--no-plots")
+    assert r.returncode == 0, r.stderr
+    assert "the target gives no mu_hand: every strategy plans with the library's 0.5" in r.stderr
+    assert json.loads((tmp_path / "rep" / "summary.json").read_text())["strategy"]["name"] == "slim"
+    assert trials.demo_mu_hand(lib) == 0.5                      # shipped.json sorts first
+    assert trials.demo_mu_hand(lib / "slim.json") == 0.7        # a plain demonstration: its own
+    (lib / "library.json").write_text(json.dumps({
+        "format": "exemplar-library", "version": 1, "target_mu_hand": 0.7,
+        "strategies": [{"name": "shipped", "demonstration": "shipped.json"}, {"name": "slim", "demonstration": "slim.json"}]}))
+    assert trials.demo_mu_hand(lib) == 0.7
+    r = run_plan("plan", str(lib), str(target), "-o", str(tmp_path / "p.bin"))
+    assert r.returncode == 0 and "plans with the library's 0.7" in r.stderr, r.stderr
+    # the closed loop writes the friction into the target the simulator reads
+    out = tmp_path / "run"
+    out.mkdir()
+    args = types.SimpleNamespace(demo=str(lib), target=str(target))
+    planning.resolve_target_friction(args, out)
+    assert args.target == str(out / "target-resolved.json") and args.target_name == "t"
+    assert json.loads((out / "target-resolved.json").read_text())["mu_hand"] == 0.7
+    given = box_target(tmp_path / "g.json", 0.24, 0.49, mu_hand=0.4)
+    args = types.SimpleNamespace(demo=str(lib), target=str(given))
+    planning.resolve_target_friction(args, out)
+    assert args.target == str(given)

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 LIBRARY_FORMAT = "exemplar-library"
 DEMO_FORMAT = "exemplar-demonstration"
 DEFAULT_HALF_DIAGONAL_M = 0.27
+DEFAULT_DEMO_MU_HAND = 0.5  # a demonstration without "mu_hand" (docs/demonstration-format.md)
 
 
 class LibraryError(ValueError):
@@ -34,10 +35,20 @@ class Library:
     description: str = ""
     reference_half_diagonal_m: float = DEFAULT_HALF_DIAGONAL_M
     single_demonstration: bool = False
+    # library.json's "target_mu_hand"; None: the first strategy's demonstration's (target_mu_hand()).
+    stated_target_mu_hand: float | None = None
     names: tuple[str, ...] = field(init=False)
 
     def __post_init__(self):
         object.__setattr__(self, "names", tuple(s.name for s in self.strategies))
+
+    def target_mu_hand(self) -> float:
+        """The hand friction every strategy plans with for a target that gives none (the planner's
+        Library::target_mu_hand): the library's "target_mu_hand", else its first demonstration's."""
+        if self.stated_target_mu_hand is not None:
+            return self.stated_target_mu_hand
+        first = self.strategies[0].demonstration
+        return float(_load(first)["mu_hand"]) if "mu_hand" in _load(first) else DEFAULT_DEMO_MU_HAND
 
     def strategy(self, name: str) -> Strategy:
         for s in self.strategies:
@@ -81,6 +92,9 @@ def _library_file(path: pathlib.Path, doc) -> Library:
     size = doc.get("reference_half_diagonal_m", DEFAULT_HALF_DIAGONAL_M)
     if isinstance(size, bool) or not isinstance(size, (int, float)) or not size > 0:
         fail("reference_half_diagonal_m", "must be a number > 0")
+    mu = doc.get("target_mu_hand")
+    if mu is not None and (isinstance(mu, bool) or not isinstance(mu, (int, float)) or not mu >= 0):
+        fail("target_mu_hand", "must be a number >= 0")
     items = doc.get("strategies")
     if not isinstance(items, list):
         fail("strategies", "missing" if items is None else "expected a list")
@@ -110,7 +124,8 @@ def _library_file(path: pathlib.Path, doc) -> Library:
         desc = item.get("description", "")
         out.append(Strategy(name, s.demonstration, desc if isinstance(desc, str) else ""))
     desc = doc.get("description", "")
-    return Library(str(path.resolve()), tuple(out), desc if isinstance(desc, str) else "", float(size))
+    return Library(str(path.resolve()), tuple(out), desc if isinstance(desc, str) else "", float(size),
+                   stated_target_mu_hand=None if mu is None else float(mu))
 
 
 def _folder(path: pathlib.Path) -> Library:

@@ -112,7 +112,7 @@ def judge(args, out: pathlib.Path, summary, plan, duration, truth_msgs, statuses
 
     np.savez(out / "run.npz", t_plan=plan.t, theta_plan=plan["box_theta"], force_plan=force_plan,
              t=truth["t"], theta=truth["theta"], force=np.linalg.norm(truth["hand_force"], axis=2),
-             t_start=t_start, tumble_angle=tumble, title=np.array(f"{pathlib.Path(args.target).stem}: planned vs measured"))
+             t_start=t_start, tumble_angle=tumble, title=np.array(f"{getattr(args, 'target_name', None) or pathlib.Path(args.target).stem}: planned vs measured"))
     if args.plots:
         log("drawing the plan's report (regions, Fig 3 forces, joints), planned vs measured and the filmstrip")
         for module, doc, png in (("regions", "regions", "regions"), ("forces", "forces", "fig3-forces"),

@@ -236,10 +236,32 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
     return path
 
 
+def resolve_target_friction(args, out: pathlib.Path) -> None:
+    """A target that gives no mu_hand is planned with the library's target_mu_hand
+    (docs/strategy-library.md); the simulator must then simulate that friction, not its
+    own default: args.target becomes out/target-resolved.json with it written in. A
+    target that cannot be read is left to the planner, whose error names the field."""
+    try:
+        doc = json.loads(pathlib.Path(args.target).read_text())
+        mu = library.read(args.demo).target_mu_hand()
+    except (OSError, ValueError, KeyError, TypeError):
+        return
+    if not isinstance(doc, dict) or "mu_hand" in doc:
+        return
+    doc["mu_hand"] = mu
+    resolved = out / "target-resolved.json"
+    resolved.write_text(json.dumps(doc, indent=1) + "\n")
+    log(f"the target gives no mu_hand: planned and simulated with the library's {mu:g} ({resolved.name})")
+    args.target_name = pathlib.Path(args.target).stem  # the plots keep the user's name for it
+    args.target = str(resolved)
+
+
 def plan_before_start(args, out: pathlib.Path, plan_args):
     """What is planned before the processes start: with perception, only the
     simulator's first posture (returns (its plan file, None)); without, the
-    plan itself (returns (out/plan.bin, plan_for's tuple))."""
+    plan itself (returns (out/plan.bin, plan_for's tuple)). First the target's
+    friction is resolved (resolve_target_friction)."""
+    resolve_target_friction(args, out)
     if args.perceive:
         # The simulator needs a first posture before the box is seen.
         log(f"planning {args.demo} -> {args.target} for the expected box place (the simulator's first posture)")

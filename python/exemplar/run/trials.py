@@ -75,24 +75,12 @@ def run_trial(demo, target, scen_path: pathlib.Path, out: pathlib.Path, timeout:
     return result
 
 
-def demo_mu_hand(demo, target, out: pathlib.Path) -> float:
-    """The hand friction the plan assumes when the target gives none: its
-    demonstration's; with a library, that of the strategy the planner chooses
-    (one plan, without plots, into out/chosen/)."""
+def demo_mu_hand(demo) -> float:
+    """The hand friction the plan assumes when the target gives none: the library's
+    target_mu_hand (a plain demonstration's own mu_hand), the same for every strategy."""
     from exemplar.formats import library
-    from exemplar.run import planning
-    from exemplar.run.link import RunError
 
-    lib = library.read(demo)
-    mus = {json.loads(s.demonstration.read_text())["mu_hand"] for s in lib.strategies}
-    if len(mus) == 1:
-        return float(mus.pop())
-    out.mkdir(parents=True, exist_ok=True)
-    try:
-        summary = planning.make_plan(demo, target, out, ["--no-plots"], name="chosen")
-    except RunError as e:
-        raise SystemExit(f"python -m exemplar.run.trials: no plan: {e}")
-    return float(json.loads(library.chosen_demonstration(summary, demo).read_text())["mu_hand"])
+    return library.read(demo).target_mu_hand()
 
 
 def main(argv=None) -> int:
@@ -113,7 +101,7 @@ def main(argv=None) -> int:
     out = pathlib.Path(args.out) / args.family
     out.mkdir(parents=True, exist_ok=True)
     tgt = json.loads(pathlib.Path(args.target).read_text())
-    mu_hand = float(tgt["mu_hand"]) if "mu_hand" in tgt else demo_mu_hand(args.demo, args.target, out)
+    mu_hand = float(tgt["mu_hand"]) if "mu_hand" in tgt else demo_mu_hand(args.demo)
 
     jobs = {}
     print(f"{args.family}: {args.trials} trials of {pathlib.Path(args.target).stem}, {args.jobs} at a time", flush=True)

@@ -26,6 +26,12 @@ struct Library {
   // the library ("reference_half_diagonal_m"); the shipped demonstration's box
   // (0.32 x 0.44 m) has 0.272 m.
   double reference_half_diagonal_m = 0.27;
+  // The hand friction every strategy plans with for a target that gives no
+  // mu_hand ("target_mu_hand"; default: the first strategy's demonstration's).
+  // One value for the whole library: a target's surface does not change with
+  // the strategy tried on it (with each demonstration's own, one-hand-top's
+  // 0.9 was assumed for unknown surfaces and 4 of its 5 campaign runs slipped).
+  double target_mu_hand = 0.5;
   // True when the library is one plain demonstration file (`plan DEMO TARGET`
   // keeps its single-demonstration output then).
   bool single_demonstration = false;
