@@ -30,7 +30,7 @@ struct Library {
   // mu_hand ("target_mu_hand"; default: the first strategy's demonstration's).
   // One value for the whole library: a target's surface does not change with
   // the strategy tried on it (with each demonstration's own, one-hand-top's
-  // 0.9 was assumed for unknown surfaces and 4 of its 5 campaign runs slipped).
+  // 0.9 was assumed for unknown surfaces and 3 of its 4 failed campaign runs were such targets).
   double target_mu_hand = 0.5;
   // True when the library is one plain demonstration file (`plan DEMO TARGET`
   // keeps its single-demonstration output then).
