@@ -1,6 +1,7 @@
 // The offline planning pipeline: from a demonstration and a target object to a
 // validated plan table, one function per stage over one Plan (plan_pipeline.hpp).
 #include "exemplar/planner/plan_pipeline.hpp"
+#include "standoff.hpp"
 
 #include "exemplar/common/geometry.hpp"
 #include "exemplar/planner/problem_json.hpp"
@@ -132,31 +133,6 @@ std::string speed_text(const RobotModel& robot, const JointSpeed& v) {
 }
 
 bool is_active(const DemoContact& c, double t) { return t >= c.t_on && t <= c.t_off; }
-
-// Stand-off of an inactive hand: 0 in its active window, rising to `approach_clearance_m`
-// within `approach_time_s` of it along a quintic (C2: no acceleration step
-// for the inverse dynamics to turn into a torque spike). The plan starts and
-// ends at rest, so an approach that would begin before t = 0 (or a retreat
-// that would end after the plan's end, t_end) is squeezed into the time there
-// is: the hand stands still at t = 0, as far off as that time allows. Why: with the
-// approach cut off at t = 0 the plan's first sample had the hand already
-// moving (l_wrist_pitch 2.7 rad/s, waist_roll 1.0 rad/s on a 0.30 x 0.50 m
-// box with the tall-push-press strategy, press active from 0.3 s), and the
-// firmware's PD velocity term at START exceeded waist_roll's 150 N m effort
-// (a torque-limit fault 1 ms after START). Shorter than `approach_time_s / 4`
-// there is no time to approach: the hand then waits on its contact point.
-double standoff(const DemoContact& c, double t, double t_end, const PlanOptions& o) {
-  const bool before = t < c.t_on;
-  const double gap = before ? c.t_on - t : (t > c.t_off ? t - c.t_off : 0.0);
-  const double room = before ? c.t_on : t_end - c.t_off;  // time between the plan's end and the window
-  const double span = std::min(o.approach_time_s, room);
-  if (gap <= 0.0 || span < 0.25 * o.approach_time_s) return 0.0;
-  // The stand-off shrinks with the time (clearance x span / approach time), so
-  // a squeezed approach is no faster than a full one: squeezing the full 6 cm
-  // into 0.27 s made l_shoulder_yaw need 6.0 rad/s (limit 5).
-  const double s = std::clamp(gap / span, 0.0, 1.0);
-  return o.approach_clearance_m * (span / o.approach_time_s) * s * s * s * (10 + s * (6 * s - 15));
-}
 
 // The box rotated by theta as outward half-spaces (n, d) in the world, n.x <= d
 // inside: its side faces and its two end caps.
@@ -553,6 +529,7 @@ constexpr double kTimeScaleHeadroom = 1.01;
 PlanOptions slowed_options(PlanOptions o, double scale) {
   // Every time of the plan scales, so the slowed plan is the unslowed one played slower.
   o.approach_time_s *= scale;
+  o.landing_speed_mps /= scale;  // the landing takes scale times as long, over the same distance
   o.contact_lead_s *= scale;
   o.preload_ramp_s *= scale;
   return o;

@@ -34,6 +34,10 @@ struct PlanOptions {
   Select select = Select::Nearest;
   double approach_clearance_m = 0.06;  // hand stand-off from its contact while inactive
   double approach_time_s = 0.4;        // time to close that stand-off before activation
+  // Where there is time, the approach then lands: its last landing_distance_m
+  // at landing_speed_mps, so a face a few mm early is met slowly (standoff.hpp).
+  double landing_distance_m = 0.004;
+  double landing_speed_mps = 0.02;
   double landing_moment_fade_rad = 0.2;  // the hands' friction moment fades out over this much of the tumble's end
   double contact_lead_s = 0.1;         // a plan's contact opens this much before the demonstrated one
   // force/torque ratio uses |tau| >= this * m g ell (dimensionless). It bounds the box servo's
