@@ -247,13 +247,17 @@ LIBRARY = (
         header=("Strategy 'tall-push-press' of Exemplar's library: a tall 0.24 m wide x 0.50 m high, 4 kg box, "
                 "0.30 m deep, tumbled 90 deg counter-clockwise (to the left) about the left end of its bottom "
                 "face. The centre of mass passes over the pivot early (25.6 deg), so the push is short and the "
-                "press on the top starts almost at once and carries most of the motion. "),
+                "press on the top, from a quarter of the motion on, carries most of it. "),
         contacts_text=("Contacts: the right hand pushes on the right face at 0.7 of its height from 0 to "
                        "{end_push:g} s, the left hand presses on the top at x = 0.18 m from {start_press:g} s "
                        "to the end. "),
         width=0.24, height=0.50, mass=4.0, depth=0.30, mu_hand=0.5,
         contacts=(Contact("push", "right", 1, 0.7, -0.06, 0.0, 0.55),
-                  Contact("press", "left", 2, 0.25, 0.06, 0.1, 1.0)),
+                  # The press from 0.25 T, not 0.1 T: its plan window then opens 0.65 s in, time enough for
+                  # the hand to land slowly (planner/src/standoff.hpp). From 0.1 T the squeezed approach met
+                  # the box at 0.1-0.2 m/s (over the force bound in 4 of 22 campaign runs, seed 1212); from
+                  # 0.25 T 15 of those 22 succeeded (14 before), 3 failed (8), 4 were refused (0).
+                  Contact("press", "left", 2, 0.25, 0.06, 0.25, 1.0)),
         duration=3.0, critical_fraction=0.4),
     Strategy(
         name="one-hand-top",
