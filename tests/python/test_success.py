@@ -85,3 +85,16 @@ def test_longest_run():
     t = np.arange(10) * 0.001
     assert longest_run(np.array([0, 1, 1, 0, 1, 1, 1, 0, 0, 1], bool), t) == pytest.approx(0.003)
     assert longest_run(np.zeros(10, bool), t) == 0.0
+
+
+def test_a_slowed_plan_is_judged_on_its_slowed_contact_windows(repo_root):
+    """The judge's contact intervals follow the plan's time scale: the demonstration's own at 1,
+    each time times 1.64 for a plan slowed that much (its press hand lands later)."""
+    from exemplar.run.judge import judged_windows
+
+    demo = repo_root / "data" / "demonstration.json"
+    hands, plain = judged_windows({"time_scale": 1.0}, demo)
+    assert hands == [0, 1] and plain == [(0.0, 2.1), (0.45, 3.0)]
+    _, slowed = judged_windows({"time_scale": 1.64}, demo)
+    assert slowed == pytest.approx([(0.0, 2.1 * 1.64), (0.45 * 1.64, 3.0 * 1.64)])
+    assert judged_windows({}, demo)[1] == plain  # a summary from before time scaling

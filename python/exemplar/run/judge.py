@@ -88,6 +88,17 @@ def sim_timing(m) -> dict:
             "late_steps": int(m.late_steps), "max_lateness_ms": m.max_lateness_us * 1e-3}
 
 
+def judged_windows(summary, demo) -> tuple[list[int], list[tuple[float, float]]]:
+    """Each contact's hand and the plan-time interval it is judged over: the demonstrated one
+    (of a library's chosen strategy) times the plan's time scale. A slowed plan (summary
+    "time_scale" > 1) plays every demonstrated time that much later; judged on the unslowed
+    intervals, a press hand still landing was "off the surface" (0.10 s, a campaign box planned
+    at 1.64x)."""
+    contacts = demonstration.contacts(demonstration.read(library.chosen_demonstration(summary, demo)))
+    scale = float(summary.get("time_scale", 1.0)) if isinstance(summary, dict) else 1.0
+    return [c.hand for c in contacts], [(scale * c.active[0], scale * c.active[1]) for c in contacts]
+
+
 def judge(args, out: pathlib.Path, summary, plan, duration, truth_msgs, statuses, t_start_fallback, final_state,
           wall0, timing_msg=None) -> int:
     """The verdict from the truth (out/run.lcm's sim_truth_t) and the firmware's statuses (objects with
@@ -100,10 +111,7 @@ def judge(args, out: pathlib.Path, summary, plan, duration, truth_msgs, statuses
     running = [s for s in statuses if s.state == State.RUNNING]
     t_start = (min(s.utime - s.plan_time * 1e6 for s in running) * 1e-6) if running else t_start_fallback
     tumble = float(json.loads((out / "plan" / "regions.json").read_text())["target"]["tumble_angle"])
-    # The demonstration the plan was made from (a library's chosen strategy).
-    contacts = demonstration.contacts(demonstration.read(library.chosen_demonstration(summary, args.demo)))
-    hands = [c.hand for c in contacts]
-    active = [c.active for c in contacts]
+    hands, active = judged_windows(summary, args.demo)
     force_plan = np.stack([np.linalg.norm(plan["hand_force"][:, 3 * h:3 * h + 3], axis=1) for h in range(2)], 1)
     verdict = success.evaluate(
         truth, t_start=t_start, t_end=t_start + duration, tumble_angle=tumble, active=active, hands=hands,
