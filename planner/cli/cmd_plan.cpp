@@ -194,6 +194,10 @@ Runner add_plan_command(CLI::App& app) {
   cmd->add_option("--select", a->select, "Contact choice: nearest or center")->check(CLI::IsMember({"nearest", "center"}));
   cmd->add_option("--preload-n", a->options.preload_n, "Least normal force of every active hand, N")
       ->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  cmd->add_option("--preroll-s", a->options.preroll_s,
+                  "s of the box at rest before the demonstrated motion, in which every hand lands on it from its "
+                  "stand-off (python -m exemplar.run asks for 0.8)")
+      ->check(CLI::Range(0.0, 5.0))->capture_default_str();
   cmd->add_option("--max-time-scale", a->options.max_time_scale,
                   "Largest uniform slow-down of a plan whose joints would exceed their velocity limits (dimensionless, >= 1)")
       ->check(CLI::Range(1.0, 10.0))->capture_default_str();

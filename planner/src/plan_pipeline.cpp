@@ -84,7 +84,15 @@ void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, do
     }
     double scale = 1.0;
     ForceSolution sol;
-    try {
+    const bool untouched = std::none_of(fp.hands.begin(), fp.hands.end(), [](const HandContact& h) { return h.active; });
+    if (untouched && fp.rotation == 0.0 && fp.omega == 0.0 && fp.alpha == 0.0) {
+      // At rest on its bottom face with no hand on it (a pre-roll): the table holds
+      // the box there, which the pivot-only ground contact of the LP cannot say.
+      sol.hand_force.assign(fp.hands.size(), Vec2::Zero());
+      sol.normal.assign(fp.hands.size(), 0.0);
+      sol.tangential.assign(fp.hands.size(), 0.0);
+      sol.ground_force = Vec2(0.0, fp.mass * fp.gravity);
+    } else try {
       sol = solve_contact_forces(fp);
     } catch (const ForceError& e) {
       // Preload scaled down to what the object takes at this sample.
@@ -258,19 +266,29 @@ void plan_stage::retiming(const PlanInputs& in, const PlanOptions& opt, Plan& pl
   const bool slowed = scale != 1.0;
   const double t_end = slowed ? t0 + scale * T : demo.t.back();
   const size_t n = static_cast<size_t>(std::llround((slowed ? scale * T : T) * opt.rate_hz)) + 1;
+  // The pre-roll: whole samples of the box at rest before the demonstrated motion,
+  // which (and every contact window) then starts `pre` later.
+  const size_t n_pre = static_cast<size_t>(std::llround(opt.preroll_s * opt.rate_hz));
+  const double pre = static_cast<double>(n_pre) * dt;
   ForceTrack& tg = plan.target;
   tg.object = &plan.problem.target;
   tg.mass = target.object.mass;
   tg.t.clear(), tg.theta.clear(), tg.points.clear(), tg.normals.clear(), tg.active.clear();
   plan.theta_dot.clear(), plan.hand_of.clear();
+  for (size_t k = 0; k < n_pre; ++k) {
+    tg.t.push_back(t0 + static_cast<double>(k) * dt);
+    tg.theta.push_back(0.0);
+    plan.theta_dot.push_back(0.0);
+  }
   for (size_t k = 0; k < n; ++k) {
     const double t = std::min(t0 + static_cast<double>(k) * dt, t_end);
     const double td = slowed ? std::min(t0 + (t - t0) / scale, demo.t.back()) : t;  // demonstration time
     const RetimedSample s = retime(plan.retiming, td, demo_traj.at(td), demo_traj.rate(td));
-    tg.t.push_back(t);
+    tg.t.push_back(t + pre);
     tg.theta.push_back(std::clamp(s.theta, 0.0, target.object.shape.tumble_angle));
     plan.theta_dot.push_back(slowed ? s.theta_dot / scale : s.theta_dot);
   }
+  plan.preroll_s = pre;
   for (size_t c = 0; c < demo.contacts.size(); ++c) {
     const Chosen& ch = *plan.regions.contacts[c].chosen;
     tg.points.push_back(ch.point);
@@ -285,7 +303,8 @@ void plan_stage::retiming(const PlanInputs& in, const PlanOptions& opt, Plan& pl
   plan.windows = demo.contacts;
   for (DemoContact& c : plan.windows) {
     if (slowed) c.t_on = t0 + scale * (c.t_on - t0), c.t_off = t0 + scale * (c.t_off - t0);
-    c.t_on = std::max(demo.t.front(), c.t_on - opt.contact_lead_s);
+    c.t_on = std::max(demo.t.front(), c.t_on + pre - opt.contact_lead_s);
+    c.t_off += pre;
   }
   for (double t : tg.t) {
     std::vector<bool> a;

@@ -173,7 +173,8 @@ Json plan_summary_json(const Plan& plan, const RobotModel& robot) {
           {"ground_beta", beta_json(plan.regions.ground_beta)},
           {"psi", plan.retiming.psi},
           {"phi", plan.retiming.phi},
-          {"duration", plan.retiming.duration * plan.time_scale},  // s, the plan's (slowed) length
+          {"duration", plan.preroll_s + plan.retiming.duration * plan.time_scale},  // s, the plan's length
+          {"preroll_s", plan.preroll_s},  // s of the box at rest before the (slowed) demonstrated motion
           {"time_scale", plan.time_scale},
           {"time_scale_reason", plan.time_scale == 1.0 ? "every joint within its velocity limit at the demonstration's pace"
                                                        : plan.time_scale_reason},

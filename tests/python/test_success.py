@@ -96,5 +96,7 @@ def test_a_slowed_plan_is_judged_on_its_slowed_contact_windows(repo_root):
     hands, plain = judged_windows({"time_scale": 1.0}, demo)
     assert hands == [0, 1] and plain == [(0.0, 2.1), (0.45, 3.0)]
     _, slowed = judged_windows({"time_scale": 1.64}, demo)
-    assert slowed == pytest.approx([(0.0, 2.1 * 1.64), (0.45 * 1.64, 3.0 * 1.64)])
+    assert [x for w in slowed for x in w] == pytest.approx([0.0, 2.1 * 1.64, 0.45 * 1.64, 3.0 * 1.64])
     assert judged_windows({}, demo)[1] == plain  # a summary from before time scaling
+    _, later = judged_windows({"time_scale": 1.0, "preroll_s": 0.8}, demo)
+    assert [x for w in later for x in w] == pytest.approx([0.8, 2.9, 1.25, 3.8])

@@ -59,6 +59,10 @@ def parser() -> argparse.ArgumentParser:
                          "up to ~18 cm off a box that may sit 8 cm / 10 deg from where it is expected, and a 1 s "
                          "joint-space sweep from there met the box at up to 225 N (a seeded 20-object campaign: "
                          "12 of 17 planned runs succeeded with 1 s, 14 with 2 s)")
+    ap.add_argument("--preroll-s", type=float, default=0.8,
+                    help="s of the box at rest at the start of the plan, in which every hand lands on it from 6 cm "
+                         "off (exemplar-plan --preroll-s): the ARM approach then ends clear of the box instead of "
+                         "on it. 0: the plan starts with the demonstrated motion, the starting hands on the box")
     ap.add_argument("--lockstep-timeout-s", type=float, default=2.0,
                     help="s either side waits for the other in lockstep before stepping on its own (and faulting)")
     ap.add_argument("--no-plots", dest="plots", action="store_false",

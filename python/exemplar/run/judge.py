@@ -90,13 +90,14 @@ def sim_timing(m) -> dict:
 
 def judged_windows(summary, demo) -> tuple[list[int], list[tuple[float, float]]]:
     """Each contact's hand and the plan-time interval it is judged over: the demonstrated one
-    (of a library's chosen strategy) times the plan's time scale. A slowed plan (summary
+    (of a library's chosen strategy) times the plan's time scale, after its pre-roll. A slowed plan (summary
     "time_scale" > 1) plays every demonstrated time that much later; judged on the unslowed
     intervals, a press hand still landing was "off the surface" (0.10 s, a campaign box planned
     at 1.64x)."""
     contacts = demonstration.contacts(demonstration.read(library.chosen_demonstration(summary, demo)))
-    scale = float(summary.get("time_scale", 1.0)) if isinstance(summary, dict) else 1.0
-    return [c.hand for c in contacts], [(scale * c.active[0], scale * c.active[1]) for c in contacts]
+    summary = summary if isinstance(summary, dict) else {}
+    scale, pre = float(summary.get("time_scale", 1.0)), float(summary.get("preroll_s", 0.0))
+    return [c.hand for c in contacts], [(pre + scale * c.active[0], pre + scale * c.active[1]) for c in contacts]
 
 
 def judge(args, out: pathlib.Path, summary, plan, duration, truth_msgs, statuses, t_start_fallback, final_state,

@@ -74,7 +74,7 @@ def run(args, link: Link, planner=PLANNER, judge=judging.judge) -> int:
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     link.check()
-    plan_args = list(args.plan_arg or ())
+    plan_args = ["--preroll-s", f"{getattr(args, 'preroll_s', 0.0):g}"] + list(args.plan_arg or ())
     first_posture, planned = planner.before_start(args, out, plan_args)
     if planned:
         summary, plan_bytes, plan, duration = planned

@@ -40,6 +40,12 @@ struct PlanOptions {
   double landing_speed_mps = 0.02;
   double landing_moment_fade_rad = 0.2;  // the hands' friction moment fades out over this much of the tumble's end
   double contact_lead_s = 0.1;         // a plan's contact opens this much before the demonstrated one
+  // Time at the start of the plan, before the demonstrated motion, in which the box
+  // stands still and every hand closes on it from its stand-off (standoff.hpp), landing
+  // slowly: no hand then touches the box at the plan's first row, so the firmware's
+  // joint-space ARM approach ends 6 cm off it instead of on it. 0: the plan starts with
+  // the demonstration (exemplar-plan's default; python -m exemplar.run asks for 0.8 s).
+  double preroll_s = 0.0;
   // force/torque ratio uses |tau| >= this * m g ell (dimensionless). It bounds the box servo's
   // authority where the planned hand torque crosses zero (the critical point):
   // at 0.05 a 1 deg error there swung the force scale from 0 to 2 within 20 ms
@@ -161,6 +167,7 @@ struct Plan {
   // from retiming on read it: the plan spans time_scale x the demonstration.
   double time_scale = 1.0;
   std::string time_scale_reason;
+  double preroll_s = 0.0;  // retiming: PlanOptions::preroll_s in whole samples; the demonstrated motion starts then
 };
 
 // The stages, in make_plan's order. Each throws InputError for bad input and
