@@ -92,6 +92,16 @@ def box(w: float, h: float) -> list:
     return [[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]]
 
 
+def tumble_angle(vertices: list) -> float:
+    """The exterior angle at the pivot, vertex 0 at (0, 0) (docs: the rotation after which the
+    face before the pivot lands; pi/2 for a box)."""
+    (xp, yp), (xa, ya), (xb, yb) = vertices[-1], vertices[0], vertices[1]
+    if (xa, ya) != (0.0, 0.0) or ya != yb or not xb > xa or min(y for _, y in vertices) < 0.0:
+        raise ValueError("a strategy's polygon starts with its pivot (0, 0) and the bottom face along +x")
+    e_in, e_out = (xa - xp, ya - yp), (xb - xa, yb - ya)
+    return math.atan2(e_in[0] * e_out[1] - e_in[1] * e_out[0], e_in[0] * e_out[0] + e_in[1] * e_out[1])
+
+
 def centroid(vertices: list) -> list:
     a = cx = cy = 0.0
     n = len(vertices)
@@ -140,6 +150,13 @@ class Strategy:
     contacts: tuple
     duration: float = 3.0
     critical_fraction: float = 0.5
+    # A convex polygon (counter-clockwise, bottom face from the pivot (0, 0) along +x) to perform the
+    # strategy on instead of the width x height box; its tumble angle and centre of mass then set the
+    # trajectory's end angle and critical point.
+    vertices: tuple = None
+
+    def polygon(self) -> list:
+        return box(self.width, self.height) if self.vertices is None else [list(p) for p in self.vertices]
 
 
 CAPTURE_TEXT = (
@@ -170,8 +187,17 @@ CANONICAL = Strategy(
 
 def demonstration(duration: float, rate: float, critical_fraction: float, spec: Strategy = CANONICAL) -> dict:
     """The demonstration file of `spec`, performed in `duration` s, sampled at `rate` Hz."""
-    tumble = math.pi / 2.0
-    critical = math.pi / 2.0 - math.atan2(spec.height, spec.width)
+    vertices = spec.polygon()
+    com = centroid(vertices)
+    if spec.vertices is None:
+        tumble = math.pi / 2.0
+        critical = math.pi / 2.0 - math.atan2(spec.height, spec.width)
+    else:
+        tumble = tumble_angle(vertices)
+        critical = math.pi / 2.0 - math.atan2(com[1], com[0])
+        if not 0.0 < critical < tumble:
+            raise ValueError(f"strategy {spec.name}: the centre of mass does not pass over the pivot "
+                             f"within the tumble ({math.degrees(tumble):.2f} deg)")
     a = warp_parameter(critical_fraction, critical, tumble)
     if not abs(a) < 1.0:
         raise ValueError(f"--critical-fraction {critical_fraction}: needs a time warp a = {a:.3f}, "
@@ -182,7 +208,6 @@ def demonstration(duration: float, rate: float, critical_fraction: float, spec: 
     t = [k / rate for k in range(n + 1)]
     theta = [theta_profile(tk, duration, tumble, a) for tk in t]
     theta[-1] = tumble  # exact end value
-    com = centroid(box(spec.width, spec.height))
     times = {}
     for c in spec.contacts:
         times[f"start_{c.name}"] = r(c.start * duration)
@@ -190,7 +215,9 @@ def demonstration(duration: float, rate: float, critical_fraction: float, spec: 
     description = (
         spec.header
         + "SYNTHESISED, noise-free, by tools/make_demonstration.py: "
-        f"theta(t) = (pi/2) s(w(t/T)), s(x) = 10x^3 - 15x^4 + 6x^5, w(x) = (1-a)x + a x^2, "
+        + ("theta(t) = (pi/2) s(w(t/T)), " if spec.vertices is None else
+           f"theta(t) = Theta s(w(t/T)), Theta = {math.degrees(tumble):.2f} deg (the polygon's tumble angle), ")
+        + f"s(x) = 10x^3 - 15x^4 + 6x^5, w(x) = (1-a)x + a x^2, "
         f"T = {duration:g} s, a = {a:.6f}, so the centre of mass passes over the pivot "
         f"(theta = {math.degrees(critical):.2f} deg) at t = {critical_fraction * duration:g} s; "
         "zero velocity and acceleration at both ends. "
@@ -202,7 +229,7 @@ def demonstration(duration: float, rate: float, critical_fraction: float, spec: 
         "version": VERSION,
         "description": description,
         "object": {
-            "vertices": box(spec.width, spec.height),
+            "vertices": [[r(x), r(y)] for x, y in vertices] if spec.vertices is not None else vertices,
             "com": [r(com[0]), r(com[1])],
             "mass": spec.mass,
             "depth": spec.depth,
@@ -265,6 +292,38 @@ LIBRARY = (
         width=0.28, height=0.50, mass=3.0, depth=0.30, mu_hand=0.9,
         contacts=(Contact("press", "left", 2, 0.3, 0.06, 0.0, 1.0),),
         duration=3.0, critical_fraction=0.5),
+    # The ground role compares the target's ground cone at the end of ITS tumble with the example's at
+    # the end of the example's, so a strategy demonstrated on a box (tumble 90 deg) serves tumble
+    # angles of about 84-96 deg only; these two are the canonical contacts and timing performed on
+    # objects whose landing face leans in (tumble 99 deg) and out (84 deg).
+    Strategy(
+        name="lean-in-push-press",
+        header=("Strategy 'lean-in-push-press' of Exemplar's library: a 0.38 m wide x 0.38 m high, 5 kg "
+                "trapezoidal prism, 0.30 m deep, whose left face leans in (its top-left corner is 0.0602 m "
+                "right of the pivot), tumbled 99 deg counter-clockwise (to the left) about the left end of its "
+                "bottom face until that face lands. "),
+        contacts_text=("Contacts: the right hand pushes on the right face at 0.8 of its height from 0 to "
+                       "{end_push:g} s, the left hand presses on the top at x = 0.300 m from {start_press:g} s "
+                       "to the end. "),
+        width=0.38, height=0.38, mass=5.0, depth=0.30, mu_hand=0.5,
+        contacts=(Contact("push", "right", 1, 0.8, -0.06, 0.0, 0.7),
+                  Contact("press", "left", 2, 0.25, 0.06, 0.15, 1.0)),
+        duration=3.0, critical_fraction=0.5,
+        vertices=((0.0, 0.0), (0.38, 0.0), (0.38, 0.38), (0.0602, 0.38))),
+    Strategy(
+        name="lean-out-push-press",
+        header=("Strategy 'lean-out-push-press' of Exemplar's library: a trapezoidal prism 0.32 m wide at its "
+                "bottom, 0.44 m high, 4.5 kg, 0.30 m deep, whose left face leans out (its top-left corner is "
+                "0.0462 m left of the pivot), tumbled 84 deg counter-clockwise (to the left) about the left end "
+                "of its bottom face until that face lands. "),
+        contacts_text=("Contacts: the right hand pushes on the right face at 0.8 of its height from 0 to "
+                       "{end_push:g} s, the left hand presses on the top at x = 0.228 m from {start_press:g} s "
+                       "to the end. "),
+        width=0.32, height=0.44, mass=4.5, depth=0.30, mu_hand=0.5,
+        contacts=(Contact("push", "right", 1, 0.8, -0.06, 0.0, 0.7),
+                  Contact("press", "left", 2, 0.25, 0.06, 0.15, 1.0)),
+        duration=3.0, critical_fraction=0.5,
+        vertices=((0.0, 0.0), (0.32, 0.0), (0.32, 0.44), (-0.0462, 0.44))),
 )
 LIBRARY_FORMAT = "exemplar-library"
 
