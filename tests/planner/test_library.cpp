@@ -182,5 +182,45 @@ TEST(Coverage, CellsAreThePlanRegionStage) {
   EXPECT_GT(feasible, 0);  // the band of about 43-60 deg
 }
 
+// The shipped library (data/strategies/library.json), whatever it holds: each strategy's own
+// object passes its region stage with ground beta 1 (the spec's check: an example contact on the
+// example object itself has beta >= 1), and its trajectory ends when the landing face lands.
+// A strategy performed on a leaning object (tumble angle not 90 deg) wins its own object against
+// every box strategy: each of those refuses it by the ground role or passes with a smaller region
+// margin (the ranking) and a smaller ground beta. (Leaning in 9 deg, all four refuse it.)
+TEST(ShippedLibrary, EachStrategyServesItsOwnObjectAndLeaningOnesWinTheirs) {
+  const auto& s = test::shipped();
+  const Library lib = read_library({EXEMPLAR_DATA "/strategies/library.json"});
+  ASSERT_GE(lib.strategies.size(), 4u);
+  int leaning = 0;
+  for (const Strategy& st : lib.strategies) {
+    SCOPED_TRACE(st.name);
+    const Object& own = st.demo.object.shape;
+    EXPECT_NEAR(st.demo.theta.back(), own.tumble_angle, 1e-9);
+    Target t;
+    t.object = st.demo.object;
+    t.mu_hand = st.demo.mu_hand;
+    Plan plan;
+    ASSERT_NO_THROW(plan_stage::regions({st.demo, t, s.robot, s.scene}, PlanOptions{}, plan));
+    ASSERT_TRUE(plan.regions.ground_beta.has_value());
+    EXPECT_GE(*plan.regions.ground_beta, 1 - 1e-9);
+    if (std::abs(own.tumble_angle - M_PI / 2) < 1e-9) continue;
+    ++leaning;
+    const double margin = region_margin(plan.problem.target, plan.regions);
+    for (const Strategy& box : lib.strategies) {
+      if (std::abs(box.demo.object.shape.tumble_angle - M_PI / 2) > 1e-9) continue;
+      Plan other;
+      try {
+        plan_stage::regions({box.demo, t, s.robot, s.scene}, PlanOptions{}, other);
+        EXPECT_LT(region_margin(other.problem.target, other.regions), margin) << box.name;
+        EXPECT_LT(*other.regions.ground_beta, *plan.regions.ground_beta) << box.name;
+      } catch (const PlanError& e) {
+        EXPECT_TRUE(e.check() == "ground role" || e.check() == "empty region") << box.name << ": " << e.what();
+      }
+    }
+  }
+  EXPECT_GE(leaning, 2);  // one leaning in, one out
+}
+
 }  // namespace
 }  // namespace exemplar

@@ -2,7 +2,11 @@
 (real planner, firmware and simulator processes over LCM, judged by the seven success
 checks from the simulator's truth) on its own demonstrated object and on two others.
 
-12 closed loops of 4-8 s each: the slow tier."""
+3 closed loops per strategy (18 for the shipped six), 3-5 s wall each: the slow tier.
+test_strategy_library.py (fast) checks every strategy of library.json has its three cases here.
+The leaning strategies' other objects are campaign polygons (seed 1212, and seed 7 for a second
+lean-out one) that every box strategy refuses by the ground role, run with their campaign scenario
+(placement error and vision noise), as the campaign runs them."""
 from __future__ import annotations
 
 import json
@@ -37,7 +41,31 @@ def json_name(name):
     return entry["demonstration"]
 
 
-# (strategy, case, target): its own object and two others inside its coverage, none tuned on.
+def polygon(vertices, mass, mu_hand=None):
+    t = box(1, 1, mass, mu_hand)
+    t["object"]["vertices"] = vertices
+    return t
+
+
+def scenario(seed, along, across, yaw, latency, position_noise, angle_noise):
+    return {"format": "exemplar-sim-scenario", "version": 1, "seed": seed,
+            "box": {"offset_along": along, "offset_across": across, "yaw": yaw},
+            "vision": {"rate": 60, "latency": latency, "position_noise": position_noise, "angle_noise": angle_noise}}
+
+
+# Campaign objects (python -m exemplar.campaign --seed S: runs/obj-NNNN/{target,scenario}.json).
+OBJ_1212_0004 = (polygon([[0, 0], [0.2681, 0], [0.3504, 0.0489], [0.3152, 0.3273], [0.1372, 0.3327], [0.0309, 0.2117]],
+                         8.269, 0.604),  # tumble 98.3 deg, pivot-to-COM 40.0 deg
+                 scenario(2041654727, 0.036, -0.07524, -0.10666, 0.004, 0.000824, 0.002409))
+OBJ_1212_0035 = (polygon([[0, 0], [0.268, 0], [0.3427, 0.1599], [0.156, 0.3055], [0.0204, 0.2291]], 3.198, 0.418),
+                 scenario(410282453, 0.07074, 0.02986, 0.16276, 0.0072, 0.00082, 0.001662))  # 95.1 / 40.0 deg
+OBJ_1212_0188 = (polygon([[0, 0], [0.3157, 0], [0.3576, 0.1098], [0.3153, 0.3959], [0.1184, 0.4075], [-0.0287, 0.2529]],
+                         4.65, 0.321),  # tumble 83.5 deg, pivot-to-COM 48.3 deg
+                 scenario(1675725643, 0.07364, 0.00804, -0.12008, 0.0125, 7.8e-05, 0.006567))
+OBJ_7_2424 = (polygon([[0, 0], [0.353, 0], [0.3796, 0.0616], [0.3172, 0.5611], [-0.0273, 0.2635]], 6.926),
+              scenario(2035527506, 0.03157, 0.00886, -0.14061, 0.0029, 4.2e-05, 0.007419))  # 84.1 / 48.6 deg
+
+# (strategy, case, target[, scenario]): its own object and two others inside its coverage, none tuned on.
 CASES = [
     ("push-press", "own", None), ("push-press", "30x52", box(0.30, 0.52, 5.4)),
     ("push-press", "40x40-mu0.7", box(0.40, 0.40, 6.0, 0.7)),
@@ -47,14 +75,23 @@ CASES = [
     ("tall-push-press", "22x46-mu0.4", box(0.22, 0.46, 3.0, 0.4)),
     ("one-hand-top", "own", None), ("one-hand-top", "26x46-mu0.9", box(0.26, 0.46, 2.5, 0.9)),
     ("one-hand-top", "29x50-mu0.85", box(0.29, 0.50, 3.5, 0.85)),
+    ("lean-in-push-press", "own", None), ("lean-in-push-press", "campaign-1212-0004", *OBJ_1212_0004),
+    ("lean-in-push-press", "campaign-1212-0035", *OBJ_1212_0035),
+    ("lean-out-push-press", "own", None), ("lean-out-push-press", "campaign-1212-0188", *OBJ_1212_0188),
+    ("lean-out-push-press", "campaign-7-2424", *OBJ_7_2424),
 ]
 
 
-@pytest.mark.parametrize("strategy,case,target", CASES, ids=[f"{s}-{c}" for s, c, _ in CASES])
-def test_strategy_succeeds_in_closed_loop(strategy, case, target, tmp_path):
+@pytest.mark.parametrize("strategy,case,target,scenario", [(c + (None,))[:4] for c in CASES],
+                         ids=[f"{c[0]}-{c[1]}" for c in CASES])
+def test_strategy_succeeds_in_closed_loop(strategy, case, target, scenario, tmp_path):
     (tmp_path / "target.json").write_text(json.dumps(target or own(strategy)))
+    extra = []
+    if scenario is not None:
+        (tmp_path / "scenario.json").write_text(json.dumps(scenario))
+        extra = ["--scenario", str(tmp_path / "scenario.json")]
     r = subprocess.run([sys.executable, "-m", "exemplar.run", str(LIB / json_name(strategy)),
-                        str(tmp_path / "target.json"), "--out", str(tmp_path / "run"), "--no-plots"],
+                        str(tmp_path / "target.json"), *extra, "--out", str(tmp_path / "run"), "--no-plots"],
                        capture_output=True, text=True, timeout=300)
     assert (tmp_path / "run" / "result.json").exists(), r.stdout + r.stderr
     result = json.loads((tmp_path / "run" / "result.json").read_text())

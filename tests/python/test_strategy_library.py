@@ -56,16 +56,37 @@ def test_strategy_is_a_valid_feasible_demonstration(name):
     o = d["object"]
     v = demo_checks.check_polygon(o["vertices"], "object")
     assert demo_checks.strictly_inside(v, np.array(o["com"]))
-    assert demo_checks.tumble_angle(v) == pytest.approx(math.pi / 2)
+    # performed on its own object: the trajectory ends when the landing face lands (pi/2 for a box)
+    tumble = demo_checks.tumble_angle(v)
+    assert math.radians(75) <= tumble <= math.radians(110)
     T = d["trajectory"]["t"][-1]
     th = np.asarray(d["trajectory"]["theta"])
-    assert th[0] == 0.0 and th[-1] == pytest.approx(math.pi / 2) and np.all(np.diff(th) >= 0)
+    assert th[0] == 0.0 and th[-1] == pytest.approx(tumble, abs=1e-9) and np.all(np.diff(th) >= 0)
+    # the centre of mass passes over the pivot inside the motion, where the description says
+    assert 0.0 < demo_checks.critical_time(d) < T
     for c in d["contacts"]:
         p = demo_checks.contact_point(o, c)
         assert np.all(p >= v.min(0) - 1e-12) and np.all(p <= v.max(0) + 1e-12)
         assert 0.0 <= c["active"][0] < c["active"][1] <= T
     # quasistatic equilibrium at every 6th sample, with the hands' and the ground's friction
     demo_checks.test_demonstration_is_quasistatically_feasible(d)
+
+
+def test_strategies_were_performed_on_leaning_objects_too():
+    """The ground role compares the target's ground cone at the end of its tumble with the example's at
+    the end of the example's: box demonstrations alone (90 deg) serve tumble angles of about 84-96 deg,
+    so the library holds demonstrations whose landing face leans in (> 90 deg) and out (< 90 deg)."""
+    tumbles = [math.degrees(demo_checks.tumble_angle(load(e)["object"]["vertices"])) for e in entries()]
+    assert min(tumbles) < 86 and max(tumbles) > 96 and any(t == pytest.approx(90) for t in tumbles)
+
+
+def test_every_strategy_has_three_closed_loop_cases():
+    """The slow tier runs each strategy on its own object and on two others (test_strategy_closed_loop.py)."""
+    import test_strategy_closed_loop as cl
+
+    for e in entries():
+        cases = [c for c in cl.CASES if c[0] == e["name"]]
+        assert len(cases) >= 3 and any(c[1] == "own" for c in cases), e["name"]
 
 
 @pytest.mark.parametrize("name", [e["name"] for e in entries()])
