@@ -23,6 +23,10 @@ T (default 0.5): w(f) = s^-1(theta_c / Theta) gives a = (f - s^-1(...)) / (f - f
 a > 0 slows the approach to the critical point and quickens the settle after
 it, as a human does.
 
+A strategy of the library may instead be performed on a given convex polygon (Strategy.vertices,
+pivot (0, 0), bottom face along +x): Theta is then that polygon's tumble angle (the exterior angle
+at the pivot) and theta_c = pi/2 - atan2(c_y, c_x) with c its centroid.
+
 The same run also writes the example TARGET objects into data/targets/
 (or --targets-dir), one JSON per object.
 
@@ -253,7 +257,8 @@ def demonstration(duration: float, rate: float, critical_fraction: float, spec: 
 # way the subjects of the paper's Fig 2 do, each performed on its own object, so that together they
 # cover the objects the robot can tumble. The canonical one is the first; the others are written into
 # the library folder beside library.json. Bands below: the pivot-to-COM angles whose region stage is
-# feasible at beta 0.5 (exemplar-plan sweep --vary aspect, mu_hand 0.3 .. 0.9).
+# feasible at beta 0.5 (exemplar-plan sweep --vary aspect, mu_hand 0.3 .. 0.9); for the two leaning
+# ones, the tumble angles at their own pivot-to-COM angle (data/strategies/README.md tables both).
 LIBRARY = (
     CANONICAL,  # far face high + top: 43-59 deg at mu 0.3, 40-61 deg at mu 0.9
     Strategy(
@@ -295,7 +300,8 @@ LIBRARY = (
     # The ground role compares the target's ground cone at the end of ITS tumble with the example's at
     # the end of the example's, so a strategy demonstrated on a box (tumble 90 deg) serves tumble
     # angles of about 84-96 deg only; these two are the canonical contacts and timing performed on
-    # objects whose landing face leans in (tumble 99 deg) and out (84 deg).
+    # objects whose landing face leans in (tumble 99 deg: 91-102 deg at pivot-to-COM 42.5 deg,
+    # mu_hand 0.5) and out (84 deg: 76-87 deg at 57.5 deg).
     Strategy(
         name="lean-in-push-press",
         header=("Strategy 'lean-in-push-press' of Exemplar's library: a 0.38 m wide x 0.38 m high, 5 kg "
