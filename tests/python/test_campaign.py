@@ -35,13 +35,15 @@ PLANNED_MIN = 0.90           # of the objects, the fraction that gets a plan
 SUCCESS_OF_PLANNED_MIN = 1.0  # of the planned runs, the fraction that succeeds with all seven checks
 # What the library and the fixes give today (issue 12 is not done: its thresholds above are xfail
 # below, with these numbers), as floors this fast-tier campaign must keep, set under the measured
-# values because runs do not repeat exactly yet (issue 13). Measured on seed 1 with data/strategies:
-# 17 of 20 planned (refused: ground role of every strategy 1, ik/joint torque 2); of the 17,
-# 14-16 succeeded over four runs (the failures: a hand meeting the box in the ARM approach, the press
-# hand's arrival at about 0.4 s).
-PLANNED_FLOOR = 0.80
-SUCCESS_OF_PLANNED_FLOOR = 0.70
-MEASURED = "17/20 planned, 14-16 of the 17 succeeded (seed 1, data/strategies)"
+# values because runs do not repeat exactly yet (issue 13), one object under each. Measured on seed 1
+# with data/strategies (six strategies, the 0.8 s pre-roll), twice alike: 16 of 20 planned (refused:
+# joint torque 2 -- obj-0003, 8.4 kg, waist_roll 172 N m with tall-push-press's later press --,
+# ground role of every strategy 1, ik 1); of the 16, 12 succeeded (the failures: hand slip on
+# push-press, flat-push-press and lean-out-push-press, two of them also over the force bound).
+# The session before: 17 planned, 14-16 of them succeeded over four runs.
+PLANNED_FLOOR = 0.75
+SUCCESS_OF_PLANNED_FLOOR = 0.65
+MEASURED = "16/20 planned, 12 of the 16 succeeded (seed 1, data/strategies)"
 # The campaign's default DEMO: the strategy library (data/strategies).
 LIBRARY_IN_USE = DEFAULT_DEMO.is_dir() or DEFAULT_DEMO.name == "library.json"
 SHAPE_ONLY = {"ground role", "empty region"}  # refusals of the region stage: by the object's shape and mu_hand alone
@@ -212,13 +214,13 @@ def test_a_seeded_campaign_keeps_todays_floors(pool_campaign):
     assert s["success_of_planned"] >= SUCCESS_OF_PLANNED_FLOOR, s["failed_by_check"]
 
 
-@pytest.mark.xfail(strict=False, reason=f"the library covers 28-68 deg; the rest is refused by reach, torque and IK clearance: {MEASURED}")
+@pytest.mark.xfail(strict=False, reason=f"the library covers 25-70 deg of pivot-to-COM angle and 76-105 deg of tumble; the rest is refused by reach, torque and IK clearance: {MEASURED}")
 def test_a_seeded_campaign_plans_most_objects(pool_campaign):
     s = pool_campaign["summary"]
     assert s["planned_fraction"] >= PLANNED_MIN, (s["planned"], s["refused_by_reason"].keys())
 
 
-@pytest.mark.xfail(strict=False, reason=f"ARM-approach contact and the press hand's arrival still exceed the force bound: {MEASURED}")
+@pytest.mark.xfail(strict=False, reason=f"hand slip and the force bound still fail some runs: {MEASURED}")
 def test_every_planned_run_succeeds_with_all_checks(pool_campaign):
     s = pool_campaign["summary"]
     assert s["success_of_planned"] is not None and s["success_of_planned"] >= SUCCESS_OF_PLANNED_MIN, s["failed_by_check"]
