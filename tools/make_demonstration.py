@@ -316,8 +316,7 @@ LIBRARY = (
                        "{end_push:g} s, the left hand presses on the top at x = 0.300 m from {start_press:g} s "
                        "to the end. "),
         width=0.38, height=0.38, mass=5.0, depth=0.30, mu_hand=0.5,
-        contacts=(Contact("push", "right", 1, 0.8, -0.06, 0.0, 0.7),
-                  Contact("press", "left", 2, 0.25, 0.06, 0.15, 1.0)),
+        contacts=CANONICAL.contacts,  # the canonical contacts and timing on a leaning object
         duration=3.0, critical_fraction=0.5,
         vertices=((0.0, 0.0), (0.38, 0.0), (0.38, 0.38), (0.0602, 0.38))),
     Strategy(
@@ -330,8 +329,7 @@ LIBRARY = (
                        "{end_push:g} s, the left hand presses on the top at x = 0.228 m from {start_press:g} s "
                        "to the end. "),
         width=0.32, height=0.44, mass=4.5, depth=0.30, mu_hand=0.5,
-        contacts=(Contact("push", "right", 1, 0.8, -0.06, 0.0, 0.7),
-                  Contact("press", "left", 2, 0.25, 0.06, 0.15, 1.0)),
+        contacts=CANONICAL.contacts,  # the canonical contacts and timing on a leaning object
         duration=3.0, critical_fraction=0.5,
         vertices=((0.0, 0.0), (0.32, 0.0), (0.32, 0.44), (-0.0462, 0.44))),
 )
