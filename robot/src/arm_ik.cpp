@@ -344,9 +344,7 @@ std::vector<Eigen::VectorXd> ArmIk::solve(const std::vector<HandTargets>& target
         if (c < ladder.back() - 1e-9 && c >= options_.clearance_floor - 1e-9) ladder.push_back(c);
     std::vector<Eigen::Vector4d> mid;
     constexpr int kSubsteps = 4;
-    // A level whose solution moves at most this fraction of the step bound is
-    // taken at once; otherwise the gentlest step found over the levels (a
-    // higher clearance can be kept only by hurrying round a fold of its branch).
+    // Over the levels: the first within kGentle of the step bound, else the gentlest.
     Eigen::VectorXd best;
     double best_clearance = full;
     double best_ratio = std::numeric_limits<double>::infinity();

@@ -47,8 +47,7 @@ class Library:
         Library::target_mu_hand): the library's "target_mu_hand", else its first demonstration's."""
         if self.stated_target_mu_hand is not None:
             return self.stated_target_mu_hand
-        first = self.strategies[0].demonstration
-        return float(_load(first)["mu_hand"]) if "mu_hand" in _load(first) else DEFAULT_DEMO_MU_HAND
+        return float(_load(self.strategies[0].demonstration).get("mu_hand", DEFAULT_DEMO_MU_HAND))
 
     def strategy(self, name: str) -> Strategy:
         for s in self.strategies:

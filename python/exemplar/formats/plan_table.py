@@ -159,6 +159,16 @@ class Plan:
     def __contains__(self, key: str) -> bool:
         return key in self.keys()
 
+    def set_channel(self, c: int, values) -> None:
+        """Channel c's samples replaced by `values` (SI units), quantised again over their own
+        range (v = offset + scale raw, docs/plan-format.md), so that write_plan encodes them."""
+        col = np.asarray(values, dtype=np.float64)
+        lo, hi = float(col.min()), float(col.max())
+        scale = np.float32(max(hi - lo, 1e-6) / 65000.0)
+        offset = np.float32(0.5 * (lo + hi))
+        self.scale[c], self.offset[c] = scale, offset
+        self.raw[:, c] = np.clip(np.round((col - float(offset)) / float(scale)), -32768, 32767).astype(np.int16)
+
     def __getitem__(self, key: str) -> np.ndarray:
         """A kind ("q": (n, joints), columns by index; "box_theta": (n,)) or one channel ("q[3]": (n,))."""
         names = self.names

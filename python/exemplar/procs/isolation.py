@@ -65,9 +65,6 @@ class Isolation(ChildGroup):
     kind = "?"
     url = ""
 
-    def __init__(self):
-        super().__init__()
-
     def describe(self) -> str:
         return f"{self.kind} isolation, LCM {self.url}"
 
@@ -93,7 +90,6 @@ class Isolation(ChildGroup):
     # -- teardown ------------------------------------------------------------------
     def close(self, timeout: float = 3.0) -> None:
         self.stop_children(timeout)
-        self._children = []
 
     def __enter__(self):
         return self

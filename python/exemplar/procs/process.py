@@ -63,4 +63,6 @@ class ChildGroup:
         return subprocess.run(self.command(argv), **kwargs)
 
     def stop_children(self, timeout: float = 3.0) -> None:
+        """Stops the children still running and forgets them all."""
         stop_processes(self._children, timeout)
+        self._children = []

@@ -223,12 +223,7 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
                 c = next(c for c in qcols if nominal.indices[c] == j)
                 col = nominal.samples[:, c].copy()
                 col[0] = float(source.samples[0, c])
-                # the channel's quantisation again, over its new range (docs/plan-format.md: v = offset + scale raw)
-                lo, hi = float(col.min()), float(col.max())
-                scale = np.float32(max(hi - lo, 1e-6) / 65000.0)
-                offset = np.float32(0.5 * (lo + hi))
-                nominal.scale[c], nominal.offset[c] = scale, offset
-                nominal.raw[:, c] = np.clip(np.round((col - float(offset)) / float(scale)), -32768, 32767).astype(np.int16)
+                nominal.set_channel(c, col)
     path.write_bytes(write_plan(nominal))
     log(f"  first posture: the {', '.join(hands)} hand{'s' if len(hands) > 1 else ''} of the starting contacts "
         f"{m_push * 100:.1f} cm off the expected box"
