@@ -35,6 +35,23 @@ int main(int argc, char** argv) {
   try {
     const SimInputs in = load_inputs(opt.paths);
     SimWorld world(in.robot, in.q0, in.scene, in.target, in.scenario, opt.world);
+    if (!opt.loop.lockstep && opt.fifo) {
+      // Real time with --fifo: the drives' side must not miss a millisecond
+      // either (the firmware faults after 3 cycles without a joint state).
+      // Set before the transport opens, so that LCM's receive thread inherits it.
+      // SCHED_FIFO at 70, below the firmware's 80, when allowed; measured on
+      // this shared 2-vCPU machine: without it a real-time run faulted
+      // joint_stale in ARMED. Opt-in: where the simulator cannot keep 1 kHz
+      // (under QEMU/TCG) a FIFO thread that never sleeps starves the rest.
+      sched_param p{};
+      p.sched_priority = 70;
+      if (sched_setscheduler(0, SCHED_FIFO, &p) == 0) {
+        (void)mlockall(MCL_CURRENT | MCL_FUTURE);
+        std::fprintf(stderr, "exemplar-sim: real time with SCHED_FIFO 70\n");
+      } else {
+        std::fprintf(stderr, "exemplar-sim: real time without SCHED_FIFO (not permitted): deadlines may slip under load\n");
+      }
+    }
     std::unique_ptr<Transport> transport_owner;
     if (opt.transport == "can") {
       CanOptions can = opt.can;
@@ -69,22 +86,6 @@ int main(int argc, char** argv) {
 
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    if (!opt.loop.lockstep && opt.fifo) {
-      // Real time with --fifo: the drives' side must not miss a millisecond
-      // either (the firmware faults after 3 cycles without a joint state).
-      // SCHED_FIFO at 70, below the firmware's 80, when allowed; measured on
-      // this shared 2-vCPU machine: without it a real-time run faulted
-      // joint_stale in ARMED. Opt-in: where the simulator cannot keep 1 kHz
-      // (under QEMU/TCG) a FIFO thread that never sleeps starves the rest.
-      sched_param p{};
-      p.sched_priority = 70;
-      if (sched_setscheduler(0, SCHED_FIFO, &p) == 0) {
-        (void)mlockall(MCL_CURRENT | MCL_FUTURE);
-        std::fprintf(stderr, "exemplar-sim: real time with SCHED_FIFO 70\n");
-      } else {
-        std::fprintf(stderr, "exemplar-sim: real time without SCHED_FIFO (not permitted): deadlines may slip under load\n");
-      }
-    }
     SimLoop loop(world, publisher, transport, opt.loop, std::cerr);
     const LoopStats s = loop.run(g_stop);
     std::fprintf(stderr,
@@ -95,8 +96,9 @@ int main(int argc, char** argv) {
                  static_cast<long long>(s.limp_episodes), static_cast<long long>(s.stale_commands),
                  static_cast<long long>(s.bad_commands), static_cast<long long>(transport.rx_errors()));
     if (!opt.loop.lockstep)
-      std::fprintf(stderr, "exemplar-sim: real time: %lld steps more than 1 ms late, the latest %.3f ms\n",
-                   static_cast<long long>(s.late_steps), static_cast<double>(s.max_lateness_us) * 1e-3);
+      std::fprintf(stderr, "exemplar-sim: real time: %lld steps more than 1 ms late, the latest %.3f ms; %.3f ms of wall time slipped\n",
+                   static_cast<long long>(s.late_steps), static_cast<double>(s.max_lateness_us) * 1e-3,
+                   static_cast<double>(s.slipped_us) * 1e-3);
     if (!transport.counters().empty()) std::fprintf(stderr, "exemplar-sim: %s\n", transport.counters().c_str());
     exemplar::sim_timing_t timing{};  // the same numbers as a message (EXEMPLAR_SIM_TIMING) for the host
     timing.utime = std::chrono::duration_cast<std::chrono::microseconds>(

@@ -20,6 +20,7 @@ int64_t wall_us() {
 }
 
 constexpr int64_t kTickUs = 1000;         // real time and limp stepping: 1 kHz
+constexpr int64_t kMaxCatchUpTicks = 5;   // real time: further behind than this, resync
 constexpr int64_t kReminderUs = 5000000;  // "still waiting" on stderr this often
 
 }  // namespace
@@ -209,7 +210,17 @@ void SimLoop::run_real_time(const std::atomic<bool>& stop) {
       stats_.max_lateness_us = std::max(stats_.max_lateness_us, lateness);
       step(tau, limp || !fresh);
       next_tick += kTickUs;
-      if (now_us() - next_tick > 50 * kTickUs) next_tick = now_us();
+      // Far behind (the process was not scheduled): resync instead of stepping the missed
+      // ticks back to back. A burst applies one command, unanswered, for every missed
+      // millisecond (a 34 ms stall made 34 open-loop steps and a joint velocity fault in
+      // the ARM approach); slipping only delays simulated time. A few ticks are caught up:
+      // without SCHED_FIFO a wake-up here is often 1-4 ms late (the 4 ms kernel tick), and
+      // resyncing each of those ran the simulator at 720 steps/s on a loaded machine.
+      const int64_t behind = now_us() - next_tick;
+      if (behind > kMaxCatchUpTicks * kTickUs) {
+        stats_.slipped_us += behind;
+        next_tick = now_us();
+      }
     }
     if (now_us() >= last_status_us_ + options_.status_period_us) publish_status();
     remind_if_waiting();

@@ -48,6 +48,7 @@ struct LoopStats {
   // Real time: how late the physics steps started against their 1 kHz ticks.
   int64_t late_steps = 0;        // steps more than one tick late
   int64_t max_lateness_us = 0;
+  int64_t slipped_us = 0;        // real time: wall time dropped by resyncing after a late step
 };
 
 class SimLoop {

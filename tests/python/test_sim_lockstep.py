@@ -16,6 +16,7 @@ LCM URL and port of its own): the simulator is started inside it and the peer's
 LCM sockets are made inside it.
 The scenario functions return plain dicts; the tests assert on them.
 """
+import re
 import hashlib
 import json
 import pathlib
@@ -307,8 +308,13 @@ def test_real_time_mode_steps_at_one_kilohertz(plan_file, tmp_path):
     r = run_in_netns("real_time", {"seconds": 0.6, "plan": plan_file, "workdir": str(tmp_path)})
     assert r["rc"] == 0, r["stderr"]
     assert "running (real time, 1 kHz)" in r["stderr"]
-    rate = (r["last"] - r["first"]) / r["span"]
-    assert 900 < rate < 1100, f"{rate:.0f} steps/s of wall clock"
+    # One step per millisecond of the schedule; a step far behind it resyncs the schedule
+    # (wall time "slipped", sim/README.md) rather than racing, so that time is not counted.
+    slipped = re.search(r"([0-9.]+) ms of wall time slipped", r["stderr"])
+    assert slipped, r["stderr"]
+    span = r["span"] - float(slipped.group(1)) * 1e-3
+    rate = (r["last"] - r["first"]) / span
+    assert 900 < rate < 1100, f"{rate:.0f} steps/s of the schedule ({slipped.group(1)} ms slipped)"
     t = r["timing"]
     assert t is not None and not t.lockstep and t.steps == 600 and t.max_lateness_us >= 0
-    assert f"real time: {t.late_steps} steps more than 1 ms late, the latest {t.max_lateness_us * 1e-3:.3f} ms" in r["stderr"]
+    assert f"real time: {t.late_steps} steps more than 1 ms late, the latest {t.max_lateness_us * 1e-3:.3f} ms;" in r["stderr"]

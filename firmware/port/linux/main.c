@@ -53,6 +53,12 @@ int main(int argc, char **argv)
 
     can = !strcmp(opt.transport, "can");
     timing = opt.lockstep ? APP_TIMING_LOCKSTEP : APP_TIMING_TIMER;
+    /* SCHED_FIFO before the transport opens: LCM receives on a thread of its
+     * own (created at subscribe), which inherits the policy only if it is set
+     * first. With the receive thread left at normal priority, a real-time run
+     * beside other load faulted joint_stale in 3 of 3 runs here while the
+     * 1 kHz loop itself missed no deadline: the states waited in the socket. */
+    if (!opt.lockstep && opt.realtime && clock_try_realtime()) timing = APP_TIMING_TIMER_FIFO;
     memset(&tx, 0, sizeof tx);
     app_init(&g_app, &cfg, &tx, timing, opt.rate_hz);
     if (can ? can_transport_open(opt.can_ifs, &g_app, &tx, opt.lockstep, opt.can_step_timeout_s) != 0
@@ -67,7 +73,6 @@ int main(int argc, char **argv)
         return 1;
     }
     if (!can) lcm_transport_subscribe();
-    if (!opt.lockstep && opt.realtime && clock_try_realtime()) g_app.timing = APP_TIMING_TIMER_FIFO;
     if (!opt.quiet)
         fprintf(stderr, "exemplar-fw: robot 0x%08x (%d joints), %s%s, %s at %g Hz%s\n", robot.identity, opt.joints,
                 can ? "CAN FD on " : "LCM", can ? opt.can_ifs : "", opt.lockstep ? "lockstep" : "timer", opt.rate_hz,

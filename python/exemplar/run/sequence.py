@@ -122,11 +122,18 @@ def run(args, link: Link, planner=PLANNER, judge=judging.judge) -> int:
         link.wait_status(lambda s: s.utime - t_done >= (args.settle_s + 0.2) * 1e6,
                          f"{args.settle_s + 0.2} s of simulated time after the plan ended", timeout=args.timeout_s + 60)
         final_state = STATE_NAMES.get(link.status.state, "?")
+        t_settled_status = link.status.utime
         link.mark("settled")
     finally:
         link.stop()
 
     truth_msgs, statuses, timing = link.records()
+    # The run ends where it settled. Stopping the parts comes after: in real time the
+    # firmware's own timer goes on for a few cycles once the simulator has exited, and
+    # faults joint_stale (3 of 3 real-time runs here, each after DONE); that is the
+    # shutdown, not the run, so it is not judged.
+    if t_settled_status is not None:
+        statuses = [s for s in statuses if s.utime <= t_settled_status]
     rc = judge(args, out, summary, plan, duration, truth_msgs, statuses, t_start_status * 1e-6, final_state, wall0,
                timing)
     link.report(out, {"duration": duration, "statuses": statuses, "rc": rc})
