@@ -27,6 +27,9 @@ SimOptions parse_sim_options(int argc, char** argv) {
   app.add_flag("--lockstep", o.loop.lockstep,
                "one physics step per joint_command_t answering the step just published (deterministic, as fast as "
                "the firmware answers); default: real time, 1 kHz wall clock, latest command");
+  app.add_flag("--clock-grants", o.loop.clock_grants,
+               "lockstep: step only up to the simulated time the host grants on EXEMPLAR_SIM_CLOCK (sim_clock_t), "
+               "holding there (sim_status_t STATE_HELD) until the next grant; starts held at step 0");
   app.add_option("--scenario", o.paths.scenario, "scenario JSON (box offset/yaw/tilt, frictions, mass, vision, encoders, push, seed)")
       ->check(CLI::ExistingFile);
   app.add_option("--target", o.paths.target, "target object file (data/targets/*.json): the box")->capture_default_str();
@@ -81,6 +84,10 @@ SimOptions parse_sim_options(int argc, char** argv) {
     std::exit(app.exit(e) == 0 ? 0 : 2);
   }
   o.loop.command_timeout_us = std::llround(timeout_s * 1e6);
+  if (o.loop.clock_grants && !o.loop.lockstep) {
+    std::cerr << "exemplar-sim: --clock-grants needs --lockstep (a real-time loop follows the wall clock)" << std::endl;
+    std::exit(2);
+  }
   o.can.lockstep = o.loop.lockstep;
   o.can.bus_grace_us = std::llround(grace_s * 1e6);
   o.can.interfaces.clear();

@@ -207,17 +207,21 @@ bool CanTransport::poll(int64_t timeout_us) {
   const int64_t deadline = can_now_us() + std::max<int64_t>(0, timeout_us);
   for (;;) {
     for (int b = 0; b < kCanBuses; ++b) drain(b);
+    const int64_t grant = lcm_.clock_grant_us();
+    (void)lcm_.poll(0);  // the host's clock grants come over LCM
     const int64_t now = can_now_us();
     compose_if_ready(now);
     if (!inbox_.empty()) return true;
+    if (lcm_.clock_grant_us() != grant) return false;  // a new grant: the loop looks again
     if (now >= deadline) return false;
     int64_t wait = deadline - now;
     if (options_.lockstep && pending_count_ > 0 && !composed_)
       wait = std::min(wait, std::max<int64_t>(0, first_pending_us_ + options_.bus_grace_us - now));
-    pollfd fds[kCanBuses];
+    pollfd fds[kCanBuses + 1];
     for (int b = 0; b < kCanBuses; ++b) fds[b] = pollfd{buses_[static_cast<size_t>(b)]->fd(), POLLIN, 0};
+    fds[kCanBuses] = pollfd{lcm_.lcm().getFileno(), POLLIN, 0};
     const timespec ts = {static_cast<time_t>(wait / 1000000), static_cast<long>((wait % 1000000) * 1000)};
-    ::ppoll(fds, kCanBuses, &ts, nullptr);
+    ::ppoll(fds, kCanBuses + 1, &ts, nullptr);
   }
 }
 

@@ -59,6 +59,7 @@ class CanTransport : public Transport {
   std::string command_noun() const override { return "SERVO frames"; }
   std::string command_source() const override;
   std::string counters() const override;
+  int64_t clock_grant_us() const override { return lcm_.clock_grant_us(); }
 
   const CanDrives& drives() const { return drives_; }
 

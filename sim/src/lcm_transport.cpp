@@ -6,6 +6,7 @@
 #include <poll.h>
 #include <time.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
@@ -15,13 +16,14 @@ namespace exemplar::sim {
 LcmTransport::LcmTransport(const std::string& url) : lcm_(url) {
   if (!lcm_.good()) throw std::runtime_error("cannot open LCM on '" + (url.empty() ? std::string("(default)") : url) + "'");
   lcm_.subscribe(channel::kJointCommand, &LcmTransport::on_command, this);
-  // Only joint_command_t reaches this process (lcm_channel_filter.h): without the filter each
+  lcm_.subscribe(channel::kSimClock, &LcmTransport::on_clock, this);
+  // Only joint_command_t and sim_clock_t reach this process (lcm_channel_filter.h): without the filter each
   // step also woke it for its own joint state and truth looped back and the firmware's
   // telemetry and status. EXEMPLAR_LCM_FILTER=0 leaves it off (for A/B timing).
   const char* off = std::getenv("EXEMPLAR_LCM_FILTER");
-  const char* const wanted[] = {channel::kJointCommand};
+  const char* const wanted[] = {channel::kJointCommand, channel::kSimClock};
   (void)lcm_.getFileno();  // the receive socket exists from here
-  if (!(off && std::strcmp(off, "0") == 0) && lcm_channel_filter_attach(wanted, 1) < 0)
+  if (!(off && std::strcmp(off, "0") == 0) && lcm_channel_filter_attach(wanted, 2) < 0)
     throw std::runtime_error("cannot attach the LCM channel filter on '" + url + "'");
 }
 
@@ -32,6 +34,15 @@ void LcmTransport::on_command(const lcm::ReceiveBuffer* rbuf, const std::string&
     return;
   }
   inbox_.push_back(m);
+}
+
+void LcmTransport::on_clock(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  exemplar::sim_clock_t m;
+  if (m.decode(rbuf->data, 0, rbuf->data_size) < 0 || m.run_until_utime < 0) {
+    ++rx_errors_;
+    return;
+  }
+  clock_grant_us_ = std::max(clock_grant_us_, m.run_until_utime);  // a grant never takes time back
 }
 
 bool LcmTransport::poll(int64_t timeout_us) {

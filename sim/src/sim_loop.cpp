@@ -46,6 +46,7 @@ void SimLoop::publish_status() {
   s.sim_utime = std::llround(world_.time() * 1e6);
   s.state = state_ == State::Waiting ? exemplar::sim_status_t::STATE_WAITING
             : state_ == State::Limp  ? exemplar::sim_status_t::STATE_LIMP
+            : state_ == State::Held  ? exemplar::sim_status_t::STATE_HELD
                                      : exemplar::sim_status_t::STATE_RUNNING;
   s.message = message_;
   const std::string counters = transport_.counters();
@@ -118,30 +119,53 @@ LoopStats SimLoop::run(const std::atomic<bool>& stop) {
   return stats_;
 }
 
+bool SimLoop::granted(int64_t steps) const {
+  if (!options_.clock_grants) return true;
+  const int64_t grant = transport_.clock_grant_us();
+  return grant >= 0 && std::llround(static_cast<double>(steps) * world_.options().step * 1e6) <= grant;
+}
+
 void SimLoop::run_lockstep(const std::atomic<bool>& stop) {
   int64_t published_at = now_us(), next_tick = 0;
+  // The answer to the step just published, kept while a clock grant holds the loop.
+  exemplar::joint_command_t answer{};
+  bool answered = false;
   while (!stop.load() && !finished()) {
     const int64_t t = now_us();
     int64_t wake = state_ == State::Waiting ? published_at + options_.republish_us
                    : state_ == State::Running ? published_at + options_.command_timeout_us
+                   : state_ == State::Held    ? t + options_.status_period_us
                                               : next_tick;
     wake = std::min(wake, last_status_us_ + options_.status_period_us);
     transport_.poll(std::max<int64_t>(0, wake - t));
 
     const int64_t k = world_.steps();
-    const exemplar::joint_command_t* answer = nullptr;
-    const std::vector<exemplar::joint_command_t> commands = transport_.take_commands();
-    for (const exemplar::joint_command_t& c : commands) {
-      if (c.step == k) answer = &c;
-      else if (c.step < k) ++stats_.stale_commands;
-      else ++stats_.bad_commands;
+    for (const exemplar::joint_command_t& c : transport_.take_commands()) {
+      if (c.step == k) {
+        answer = c;
+        answered = true;
+      } else if (c.step < k) {
+        ++stats_.stale_commands;
+      } else {
+        ++stats_.bad_commands;
+      }
     }
     const int64_t now = now_us();
-    if (answer) {
+    if (answered && !granted(k + 1)) {
+      // The host's grant ends here: hold (no limp watchdog, no republishing) until the next.
+      if (state_ != State::Held) {
+        std::ostringstream m;
+        m << "held at " << std::llround(world_.time() * 1e6) << " us simulated (step " << k
+          << "): waiting for a clock grant (sim_clock_t on EXEMPLAR_SIM_CLOCK)";
+        set_state(State::Held, m.str());
+      }
+    } else if (answered) {
       if (state_ == State::Waiting) set_state(State::Running, "first " + transport_.command_noun() + " received: running (lockstep)");
       else if (state_ == State::Limp) set_state(State::Running, "joint commands resumed at step " + std::to_string(k) + ": running (lockstep)");
+      else if (state_ == State::Held) set_state(State::Running, "clock granted to " + std::to_string(transport_.clock_grant_us()) + " us: running (lockstep)");
       bool limp = false;
-      const Eigen::VectorXd tau = torques(*answer, &limp);
+      const Eigen::VectorXd tau = torques(answer, &limp);
+      answered = false;
       step(tau, limp);
       published_at = now_us();
     } else if (state_ == State::Waiting) {

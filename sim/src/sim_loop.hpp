@@ -36,6 +36,7 @@ struct LoopOptions {
   int64_t command_timeout_us = 100000;  // no command this long: limp
   int64_t status_period_us = 1000000;
   bool brakes = false;                  // hold every joint until the first TORQUE/SAFE command, then release
+  bool clock_grants = false;            // lockstep: step only up to the host's latest sim_clock_t grant
 };
 
 struct LoopStats {
@@ -59,9 +60,11 @@ class SimLoop {
   LoopStats run(const std::atomic<bool>& stop);
 
  private:
-  enum class State { Waiting, Running, Limp };
+  enum class State { Waiting, Running, Limp, Held };
   void set_state(State s, const std::string& message);
   void publish_status();
+  // Whether the host's clock grant lets the loop reach `steps` steps (always without --clock-grants).
+  bool granted(int64_t steps) const;
   void remind_if_waiting();  // stderr every 5 s while no command has come
   // Torques of a command (zeros for MODE_LIMP or a bad command); `limp` tells which.
   Eigen::VectorXd torques(const exemplar::joint_command_t& c, bool* limp);

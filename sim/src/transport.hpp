@@ -7,6 +7,7 @@
 #include "exemplar/box_state_t.hpp"
 #include "exemplar/joint_command_t.hpp"
 #include "exemplar/joint_state_t.hpp"
+#include "exemplar/sim_clock_t.hpp"
 #include "exemplar/sim_status_t.hpp"
 #include "exemplar/sim_timing_t.hpp"
 #include "exemplar/sim_truth_t.hpp"
@@ -48,6 +49,9 @@ class Transport {
   // ("joint_command_t", "on EXEMPLAR_JOINT_COMMAND").
   virtual std::string command_noun() const = 0;
   virtual std::string command_source() const = 0;
+  // Lockstep with clock grants (exemplar-sim --clock-grants): the simulated time in us
+  // up to which the host lets the loop step (sim_clock_t), or -1 before any grant.
+  virtual int64_t clock_grant_us() const { return -1; }
   // A short note of the transport's counters for sim_status_t and the end
   // summary ("" if it has none beyond rx_errors).
   virtual std::string counters() const { return ""; }

@@ -23,6 +23,7 @@ void app_init(app_t *a, const fw_config_t *cfg, const app_transport_t *tx, int t
     if (a->telemetry_every < 1) a->telemetry_every = 1;
     loop_stats_init(&a->stats, cfg->period_ns);
     a->last_state = -1;
+    a->stepped_step = -1;
 }
 
 void app_on_joint_state(app_t *a, const fw_joint_state_t *js, int64_t utime_us)
@@ -32,6 +33,15 @@ void app_on_joint_state(app_t *a, const fw_joint_state_t *js, int64_t utime_us)
     a->joint_new = 1;
     a->last_joint_rx_ns = mono;
     if (a->timing == APP_TIMING_LOCKSTEP) {
+        if (a->stepped_step >= 0 && js->step <= a->stepped_step) {
+            /* A step already run: answer it again, as it was. Running it twice would make
+             * the firmware's state depend on how often the simulator repeated itself,
+             * which depends on the wall clock: the run would not reproduce. */
+            a->joint_new = 0;
+            a->tx.command(a->tx.ctx, a->stamp_us, a->command_sequence - 1, &a->last_command);
+            return;
+        }
+        a->stepped_step = js->step;
         loop_stats_start(&a->stats, mono, 0);
         app_step(a, utime_us * 1000, utime_us);
     }
@@ -80,6 +90,7 @@ void app_step(app_t *a, int64_t now_ns, int64_t stamp_us)
     t1 = clock_mono_ns();
     loop_stats_step(&a->stats, t1 - t0);
     a->tx.command(a->tx.ctx, stamp_us, a->command_sequence++, &out.command);
+    a->last_command = out.command;
     fw_get_snapshot(&a->fw, &s);
     if (s.cycles % a->telemetry_every == 0)
         a->tx.telemetry(a->tx.ctx, stamp_us, s.cycles, (int)s.state, out.command.num_joints, &out.terms);

@@ -60,6 +60,10 @@ typedef struct {
     /* publishing */
     loop_stats_t stats;
     int64_t command_sequence;
+    /* lockstep: the step last run and its command, sent again (not run again) when the
+     * same joint state comes twice (the simulator repeats state 0 until it is answered) */
+    int64_t stepped_step;
+    fw_joint_command_t last_command;
     int64_t last_status_ns;     /* monotonic */
     int last_state;
     uint32_t last_faults;

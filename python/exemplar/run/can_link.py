@@ -41,11 +41,10 @@ import types
 from exemplar.formats.fw_codes import Cmd, State
 from exemplar.paths import BIN
 from exemplar.procs.process import stop_process, wait_quiet
-from exemplar.run.link import Link, NoAnswer, Refused, RunError, log
+from exemplar.run.link import CONTACT_RAMP_S, Link, NoAnswer, Refused, RunError, log
 
 CAN_IF_DEFAULT = "vcan0,vcan1,vcan2,vcan3,vcan4"
 PERIOD_S = 1e-3  # exemplar-fw's default --rate-hz 1000: lockstep step k is at k ms of simulated time
-CONTACT_RAMP_S = 0.3  # and its --contact-ramp-s (ARMED's guarded close, after the approach)
 STATE_NAMES = {s.value: s.name for s in State}
 COMMANDS = {c.name.lower(): c.value for c in Cmd}
 

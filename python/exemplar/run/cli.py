@@ -20,6 +20,9 @@ no plan exists or the input is bad; 3 when a part did not answer in time.
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import sys
 
 from exemplar.paths import ROOT
 
@@ -89,8 +92,13 @@ def main(argv=None) -> int:
 
     from exemplar.run import sequence
 
+    argv = list(sys.argv[1:] if argv is None else argv)
     args = parser().parse_args(argv)
-    return sequence.exit_status(args, make_link(args, pathlib.Path(args.out)))
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    # What python -m exemplar.run.replay needs to run this again (with the plans it records).
+    (out / "inputs.json").write_text(json.dumps({"argv": argv, "cwd": os.getcwd()}, indent=2))
+    return sequence.exit_status(args, make_link(args, out))
 
 
 if __name__ == "__main__":

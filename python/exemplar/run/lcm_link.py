@@ -12,6 +12,7 @@ Outputs: OUT/run.lcm, OUT/sim.log (the simulator's stderr), OUT/exemplar-fw-*.lo
 from __future__ import annotations
 
 import os
+import time
 import subprocess
 
 from exemplar.paths import BIN
@@ -19,6 +20,8 @@ from exemplar.procs.process import stop_processes, wait_quiet
 from exemplar.run.link import Link, Refused, RunError, log
 
 CH_SIM_TIMING = "EXEMPLAR_SIM_TIMING"
+CH_SIM_STATUS = "EXEMPLAR_SIM_STATUS"
+CH_SIM_CLOCK = "EXEMPLAR_SIM_CLOCK"
 
 # COST_BREAKDOWN (issue 12 item 7), shipped demonstration onto box-30x52, lockstep; CPU s of
 # each process of one trial (`python -m exemplar.run DEMO TARGET --no-plots`, utime+stime from
@@ -41,7 +44,7 @@ CH_SIM_TIMING = "EXEMPLAR_SIM_TIMING"
 # CPU s for 6000-7000 steps, of which the limp steps while the host perceives and plans,
 # and the 1.2 s of settling), the host's Python (0.4 s of imports, reading the log, judging)
 # and the planner (two plans).
-HOST_CHANNELS = ("EXEMPLAR_FW_STATUS", "EXEMPLAR_PLAN_ACK", "EXEMPLAR_BOX_STATE", CH_SIM_TIMING)
+HOST_CHANNELS = ("EXEMPLAR_FW_STATUS", "EXEMPLAR_PLAN_ACK", "EXEMPLAR_BOX_STATE", CH_SIM_TIMING, CH_SIM_STATUS)
 
 
 class LcmLink(Link):
@@ -56,6 +59,9 @@ class LcmLink(Link):
         self.isolation_kind = None
         self.ns = self.fw = self.fw_link = self.observer = self.logger = self.sim = None
         self.sim_timing = None
+        self.sim_held_us = -1  # simulated us at which the simulator last said it holds
+        self.clocked = not args.realtime
+        self.grants: list[int] = []  # every clock grant sent, simulated us (result.json)
 
     # -- the parts ----------------------------------------------------------------
     def check(self) -> None:
@@ -96,6 +102,8 @@ class LcmLink(Link):
             self.fw_link = FirmwareLink(lc)
             self.observer = BoxObserver(lc)
             lc.subscribe(CH_SIM_TIMING, self._on_sim_timing)
+            lc.subscribe(CH_SIM_STATUS, self._on_sim_status)
+        self.lc = lc
         if os.environ.get("EXEMPLAR_HOST_FILTER", "1") != "0":
             # COST_BREAKDOWN (above): the host hears only what it waits for.
             only_channels(lc, LCM_URL, HOST_CHANNELS)
@@ -104,9 +112,12 @@ class LcmLink(Link):
         sim_args = [str(BIN / "exemplar-sim"), "--lcm-url", LCM_URL, "--plan", str(first_posture),
                     "--target", str(args.target), "--brakes"] + \
             (["--fifo"] if args.realtime else
-             ["--lockstep", "--command-timeout-s", str(args.lockstep_timeout_s)])
-        if self.record_truth_only:  # the simulator writes OUT/run.lcm itself (sim_truth_t only)
-            sim_args += ["--log-truth", str(self.log_path)]
+             ["--lockstep", "--clock-grants", "--command-timeout-s", str(args.lockstep_timeout_s)])
+        # The simulator writes its truth itself: the judge's input, whole and in simulated time
+        # (lcm-logger, a normal-priority process, dropped 44 of 7721 truth messages in gaps of
+        # 2-13 while a lockstep run settled at full speed). With --record truth it is OUT/run.lcm.
+        self.truth_path = self.log_path if self.record_truth_only else out / "truth.lcm"
+        sim_args += ["--log-truth", str(self.truth_path)]
         if args.scenario:
             sim_args += ["--scenario", str(args.scenario)]
         sim_args += list(args.sim_arg or ())
@@ -114,6 +125,27 @@ class LcmLink(Link):
             self.sim = ns.popen(sim_args, stdout=simlog, stderr=subprocess.STDOUT)
         self.fw_link.wait_status(lambda s: s.joint_state_step >= 0, timeout=5,
                                  what="the first joint state reaching the firmware")
+
+    def _on_sim_status(self, channel, data):
+        from exemplar_lcm.exemplar import sim_status_t
+
+        s = sim_status_t.decode(data)
+        if s.state == sim_status_t.STATE_HELD:
+            self.sim_held_us = max(self.sim_held_us, s.sim_utime)
+
+    def clock(self, until_s: float, what: str) -> None:
+        from exemplar_lcm.exemplar import sim_clock_t
+
+        if not self.clocked:
+            return
+        until_us = int(round(until_s * 1e3)) * 1000  # whole steps of 1 ms
+        m = sim_clock_t()
+        m.utime, m.run_until_utime = int(time.time() * 1e6), until_us
+        self.grants.append(until_us)
+        self.lc.publish(CH_SIM_CLOCK, m.encode())
+        # The simulator steps as fast as the firmware answers; wall time is only the patience.
+        timeout = self.args.timeout_s + 20.0 * max(0.0, until_s - self.sim_held_us * 1e-6)
+        self.fw_link.wait(lambda: self.sim_held_us >= until_us, timeout, what)
 
     def _on_sim_timing(self, channel, data):
         from exemplar_lcm.exemplar import sim_timing_t
@@ -178,6 +210,8 @@ class LcmLink(Link):
         from exemplar.run.judge import read_log
 
         truth, statuses, logged_timing = read_log(self.out / "run.lcm")
+        if getattr(self, "truth_path", None) is not None and self.truth_path != self.out / "run.lcm":
+            truth, _, _ = read_log(self.truth_path)
         if getattr(self, "record_truth_only", False):
             statuses = list(self.fw_link.history)
         return truth, statuses, self.sim_timing or logged_timing

@@ -21,6 +21,9 @@ import sys
 import time
 
 
+CONTACT_RAMP_S = 0.3  # exemplar-fw's default --contact-ramp-s: ARMED's guarded close, after the approach
+
+
 def log(msg: str) -> None:
     print(f"[{time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
 
@@ -111,6 +114,17 @@ class Link(abc.ABC):
     @abc.abstractmethod
     def upload(self, plan: bytes) -> dict:
         """Uploads the plan table; RunError(2) if refused, TimeoutError/RunError(3) without an answer."""
+
+    # -- the simulated clock (lockstep with clock grants) ---------------------------------
+    # A link whose simulator steps only as far as the host grants (exemplar-sim --clock-grants)
+    # has `clocked` True: the sequence then grants the clock up to each of its moments and
+    # acts while the simulator holds there, so every command takes effect at a stated
+    # simulated time and the run's physics does not depend on how fast the host is.
+    clocked = False
+
+    def clock(self, until_s: float, what: str) -> None:
+        """Lets the simulator step to `until_s` s of simulated time and returns once it holds
+        there (TimeoutError naming `what` if it does not). Without clock grants: nothing."""
 
     def wait_approach(self, armed) -> None:
         """After ARM (`armed`: the status answering it): wait until START may be accepted, if this

@@ -28,7 +28,7 @@ import types
 from exemplar.formats.fw_codes import Refuse, State
 from exemplar.run import judge as judging
 from exemplar.run import planning
-from exemplar.run.link import Link, Refused, RunError, log
+from exemplar.run.link import CONTACT_RAMP_S, Link, Refused, RunError, log
 from exemplar.run.perceive import write_measured_scene
 
 STATE_NAMES = {s.value: s.name for s in State}
@@ -46,10 +46,32 @@ class FaultedBeforeStart(Exception):
         self.status = status
 
 
-def start_when_approached(link: Link, timeout: float):
-    """START, again every link.retry_pause s while the firmware refuses it with APPROACH (or its
-    answer is lost), for at most `timeout` s and START_TRIES tries; RunError(3) otherwise;
-    FaultedBeforeStart when the firmware faulted in the approach."""
+class SimClock:
+    """Where the simulated clock holds (s), for a link with clock grants (Link.clocked): the
+    sequence's moments are stated simulated times; without grants every call is a no-op."""
+
+    def __init__(self, link: Link):
+        self.link, self.t_s = link, 0.0
+
+    def to(self, t_s: float, what: str) -> None:
+        self.t_s = max(self.t_s, t_s)
+        self.link.clock(self.t_s, what)
+
+    def advance(self, dt_s: float, what: str) -> None:
+        self.to(self.t_s + dt_s, what)
+
+
+PERCEIVE_STEP_S = 0.1   # clock grants while the host waits for the vision samples
+PERCEIVE_LIMIT_S = 5.0  # simulated s of vision before a run without enough samples gives up
+START_RETRY_S = 0.01    # simulated s between START tries while the approach goes on
+
+
+def start_when_approached(link: Link, timeout: float, clock: SimClock | None = None):
+    """START, again every link.retry_pause s (with clock grants: every START_RETRY_S of simulated
+    time) while the firmware refuses it with APPROACH (or its answer is lost), for at most `timeout`
+    s and START_TRIES tries; RunError(3) otherwise; FaultedBeforeStart when the firmware faulted in
+    the approach."""
+    clock = clock or SimClock(link)
     deadline = time.monotonic() + timeout
     for tries in range(1, START_TRIES + 1):
         try:
@@ -64,7 +86,10 @@ def start_when_approached(link: Link, timeout: float):
             last = e
         if time.monotonic() > deadline:
             break
-        link.pump(link.retry_pause)
+        if link.clocked:  # held: only simulated time ends the approach
+            clock.advance(START_RETRY_S, "the simulator holding for START again")
+        else:
+            link.pump(link.retry_pause)
     raise RunError(3, f"START was not accepted within {timeout:g} s ({tries} tries; the approach did not end): {last}")
 
 
@@ -81,9 +106,16 @@ def run(args, link: Link, planner=PLANNER, judge=judging.judge) -> int:
     link.mark("planned_first_posture")
     try:
         link.start(first_posture)
+        clock = SimClock(link)
         if args.perceive:
-            link.wait(lambda: len(link.box_samples) >= args.perceive_samples,
-                      f"{args.perceive_samples} {link.box_wait_what}", timeout=args.timeout_s)
+            what = f"{args.perceive_samples} {link.box_wait_what}"
+            if link.clocked:
+                while len(link.box_samples) < args.perceive_samples:
+                    if clock.t_s >= PERCEIVE_LIMIT_S:
+                        raise RunError(3, f"{what}: {len(link.box_samples)} in {clock.t_s:g} s of simulated time")
+                    clock.advance(PERCEIVE_STEP_S, what)
+            else:
+                link.wait(lambda: len(link.box_samples) >= args.perceive_samples, what, timeout=args.timeout_s)
             link.mark("box_seen")
             offsets = write_measured_scene(args.scene, link.box_samples, out / "scene-measured.json")
             log(f"box seen{link.box_seen_where} {offsets['along'] * 100:+.1f} cm along, "
@@ -103,12 +135,17 @@ def run(args, link: Link, planner=PLANNER, judge=judging.judge) -> int:
         armed = link.command("arm", timeout=args.timeout_s)
         log("armed: approaching the plan's first posture")
         link.mark("armed")
-        link.wait_approach(armed)
+        if link.clocked:  # ARM took effect at the hold; the approach and the guarded close follow
+            clock.advance(args.approach_s + CONTACT_RAMP_S + START_RETRY_S, "the simulator holding at the approach's end")
+        else:
+            link.wait_approach(armed)
         try:
-            start_when_approached(link, args.timeout_s)
-            log(f"running the {duration:.2f} s plan")
+            start_when_approached(link, args.timeout_s, clock)
+            log(f"running the {duration:.2f} s plan" + (f" from {clock.t_s:.3f} s simulated" if link.clocked else ""))
             link.mark("started")
             t_start_status = link.status.utime
+            if link.clocked:
+                clock.advance(duration + START_RETRY_S, "the simulator holding at the plan's end")
             link.wait_status(lambda s: s.state in (State.DONE, State.FAULT), "the firmware reaching DONE (or FAULT)",
                              timeout=args.timeout_s + duration * 20)
         except FaultedBeforeStart as e:
@@ -119,6 +156,7 @@ def run(args, link: Link, planner=PLANNER, judge=judging.judge) -> int:
         link.mark("done")
         # Let the box settle: watch simulated time through the status utime.
         t_done = link.status.utime
+        clock.to(t_done * 1e-6 + args.settle_s + 0.2, "the simulator holding after the box settled")
         link.wait_status(lambda s: s.utime - t_done >= (args.settle_s + 0.2) * 1e6,
                          f"{args.settle_s + 0.2} s of simulated time after the plan ended", timeout=args.timeout_s + 60)
         final_state = STATE_NAMES.get(link.status.state, "?")
@@ -137,7 +175,29 @@ def run(args, link: Link, planner=PLANNER, judge=judging.judge) -> int:
     rc = judge(args, out, summary, plan, duration, truth_msgs, statuses, t_start_status * 1e-6, final_state, wall0,
                timing)
     link.report(out, {"duration": duration, "statuses": statuses, "rc": rc})
+    record_reproducibility(out, link)
     return rc
+
+
+def record_reproducibility(out: pathlib.Path, link: Link) -> None:
+    """result.json's "reproducibility": whether the host acted at stated simulated times (clock
+    grants) and where, and the SHA-256 of the simulator's truth log: two lockstep runs of one
+    command line give the same (python -m exemplar.run.replay checks it)."""
+    import hashlib
+    import json
+
+    path = out / "result.json"
+    if not path.exists():
+        return
+    result = json.loads(path.read_text())
+    truth = getattr(link, "truth_path", None)
+    result["reproducibility"] = {
+        "clocked": bool(link.clocked),
+        "clock_grants_ms": [g // 1000 for g in getattr(link, "grants", [])],
+        "truth_log": truth.name if truth is not None and truth.exists() else None,
+        "truth_sha256": hashlib.sha256(truth.read_bytes()).hexdigest() if truth is not None and truth.exists() else None,
+    }
+    path.write_text(json.dumps(result, indent=2))
 
 
 def exit_status(args, link: Link, **kw) -> int:
