@@ -52,26 +52,13 @@ def read_log(path):
     return out
 
 
-# A closed-loop run does not yet reproduce (issue 13): the host's START lands on
-# whichever lockstep step the wall clock gives, and the press hand's arrival on
-# the box then peaks at a different force. Measured on prism-pentagon before
-# and after issue 11 (same code, same inputs): force bound 69-112 N against
-# 92.4 N, about 1 run in 5 over the bound; every box target passes with room.
-# So a target gets up to TRIES runs and must succeed in one; every failed try
-# is printed. A target that fails every try fails the test.
-TRIES = 3
-
-
+# A lockstep run reproduces (issue 13: clock grants, test_reproducibility.py), so one
+# run per target says it all: no retries that would hide a failure that comes back.
 @pytest.mark.parametrize("target", TARGETS)
 def test_the_task_succeeds(repo_root, tmp_path, target):
-    for attempt in range(1, TRIES + 1):
-        r, result = run(repo_root, target, tmp_path / f"{target}-try{attempt}")
-        if r.returncode == 0 and result and result["success"]:
-            break
-        print(f"{target} try {attempt}: exit {r.returncode}, failed "
-              f"{failed(result) if result else r.stderr[-800:]}")
+    r, result = run(repo_root, target, tmp_path / target)
     assert r.returncode == 0 and result and result["success"], \
-        f"{target}: {TRIES} tries, the last: exit {r.returncode}, failed {failed(result) if result else r.stderr[-800:]}"
+        f"{target}: exit {r.returncode}, failed {failed(result) if result else r.stderr[-800:]}"
     checks = result["checks"]
     assert checks["final angle"]["value"] <= 3.0 and checks["hand slip"]["value"] <= 0.01
     assert result["final_state"] == "DONE"
