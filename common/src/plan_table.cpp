@@ -297,11 +297,17 @@ Failure validate(const uint8_t* d, size_t n, uint32_t expect_id, size_t expect_j
     for (size_t c = 0; c < C; ++c) {
       const int raw = get_i16(row + 2 * c);
       const double v = of[c] + sc[c] * raw;
-      if (raw < -kPlanRawMax || !(v >= lo[c] && v <= hi[c]))
+      if (raw < -kPlanRawMax)
         return fail(PlanReason::ValueOutsideLimits,
-                    raw < -kPlanRawMax ? fmt("sample %zu %s: raw -32768 is reserved", k, channel_name(chans[c]).c_str())
-                                       : fmt("sample %zu %s = %.9g outside [%.9g, %.9g] (limits widened by one step)", k,
-                                             channel_name(chans[c]).c_str(), v, lo[c], hi[c]));
+                    fmt("sample %zu %s: raw -32768 is reserved", k, channel_name(chans[c]).c_str()));
+      // The firmware decodes in float32: a value beyond the largest float32 would be inf there.
+      if (!(std::fabs(v) <= double(std::numeric_limits<float>::max())))
+        return fail(PlanReason::ValueOutsideLimits,
+                    fmt("sample %zu %s = %.9g is beyond the float32 range", k, channel_name(chans[c]).c_str(), v));
+      if (!(v >= lo[c] && v <= hi[c]))
+        return fail(PlanReason::ValueOutsideLimits,
+                    fmt("sample %zu %s = %.9g outside [%.9g, %.9g] (limits widened by one step)", k,
+                        channel_name(chans[c]).c_str(), v, lo[c], hi[c]));
       values(Eigen::Index(k), Eigen::Index(c)) = v;
     }
     for (size_t j = 0; j < J; ++j) {
@@ -546,9 +552,10 @@ PlanCheck check_plan(const std::vector<uint8_t>& bytes, uint32_t expected_identi
   return {f.reason, f.message};
 }
 
-std::string inspect_plan(const std::vector<uint8_t>& bytes, bool csv, uint32_t expected_identity) {
+std::string inspect_plan(const std::vector<uint8_t>& bytes, bool csv, uint32_t expected_identity,
+                         size_t expected_joints) {
   PlanTable t;
-  const Failure f = validate(bytes.data(), bytes.size(), expected_identity, 0, &t);
+  const Failure f = validate(bytes.data(), bytes.size(), expected_identity, expected_joints, &t);
   const bool ok = f.reason == PlanReason::Ok;
   std::ostringstream o;
   if (csv) {

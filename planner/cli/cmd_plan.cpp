@@ -219,13 +219,20 @@ Runner add_inspect_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("inspect", "Header, checks and samples of a plan table");
   cmd->add_option("PLAN", *path, "Plan table")->required();
   cmd->add_flag("--csv", *csv, "Dump every channel as CSV instead");
-  cmd->add_option("--robot", *robot, "Also check the plan was made for this URDF");
+  cmd->add_option("--robot", *robot, "Also check the plan was made for this URDF (identity and joint count)");
   return [cmd, path, robot, csv]() {
     if (!*cmd) return -1;
     const std::vector<uint8_t> bytes = read_plan_file(*path);
-    const uint32_t identity = robot->empty() ? 0 : RobotModel::load(*robot).identity();
-    std::cout << inspect_plan(bytes, *csv, identity);
-    return check_plan(bytes, identity).ok() ? 0 : 2;
+    // --robot: the plan must be for this URDF (identity) and its joint count, as the firmware checks.
+    uint32_t identity = 0;
+    size_t joints = 0;
+    if (!robot->empty()) {
+      const RobotModel model = RobotModel::load(*robot);
+      identity = model.identity();
+      joints = model.dof();
+    }
+    std::cout << inspect_plan(bytes, *csv, identity, joints);
+    return check_plan(bytes, identity, joints).ok() ? 0 : 2;
   };
 }
 

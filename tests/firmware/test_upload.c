@@ -1,5 +1,6 @@
 /* Plan upload: in order, lost chunks (RESEND), duplicates, probe and resume,
- * new uploads, size and CRC refusals, malformed chunks; the real plan in
+ * new uploads, size and CRC refusals (a size refusal in the document's order),
+ * malformed chunks; the real plan in
  * several chunk sizes; an upload while RUNNING leaves the running plan alone. */
 #include <string.h>
 
@@ -126,6 +127,29 @@ static void test_refusals(void **state)
     c.upload_id = 43; c.total_size = 64; /* shorter than the header */
     assert_int_equal(fw_upload(&fw, &c).status, FW_UPLOAD_REFUSED);
     assert_int_equal(tu_cmd(&fw, FW_CMD_LOAD), FW_PLAN_SIZE_MISMATCH);
+    /* a size refused at the first chunk names the defect the document's order
+     * reaches first: the magic, then the version (a table of 64 bytes is too
+     * short for either: size_mismatch whatever it holds) */
+    {
+        uint8_t head[100];
+        memcpy(head, tu_plan, sizeof head);
+        head[1] ^= 0x04u;
+        c.data = head;
+        c.upload_id = 141; c.total_size = 1002;
+        assert_int_equal(fw_upload(&fw, &c).reason, FW_PLAN_BAD_MAGIC);
+        c.upload_id = 142; c.total_size = FW_PLAN_BUFFER_BYTES + 4;
+        assert_int_equal(fw_upload(&fw, &c).reason, FW_PLAN_BAD_MAGIC);
+        c.upload_id = 143; c.total_size = 64;
+        assert_int_equal(fw_upload(&fw, &c).reason, FW_PLAN_SIZE_MISMATCH);
+        head[1] ^= 0x04u;
+        head[4] = 2u;
+        c.upload_id = 144; c.total_size = 1002;
+        assert_int_equal(fw_upload(&fw, &c).reason, FW_PLAN_UNSUPPORTED_VERSION);
+        c.length = 5; /* too little to see the version: the size decides */
+        c.upload_id = 145;
+        assert_int_equal(fw_upload(&fw, &c).reason, FW_PLAN_SIZE_MISMATCH);
+        c.data = tu_plan; c.length = 100;
+    }
     /* malformed chunks: RESEND, counted as rx errors */
     c.upload_id = 44; c.total_size = (int32_t)n; c.length = 1025;
     a = fw_upload(&fw, &c);

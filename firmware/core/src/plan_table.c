@@ -108,6 +108,14 @@ static fw_plan_reason_t fail(fw_plan_t *out, fw_plan_reason_t r)
     return r;
 }
 
+fw_plan_reason_t fw_plan_check_start(const uint8_t *d, uint32_t available)
+{
+    if (available < OFF_VERSION + 2u) return FW_PLAN_OK;
+    if (fw_rd_u32(d + OFF_MAGIC) != MAGIC) return FW_PLAN_BAD_MAGIC;
+    if (fw_rd_u16(d + OFF_VERSION) != VERSION) return FW_PLAN_UNSUPPORTED_VERSION;
+    return FW_PLAN_OK;
+}
+
 fw_plan_reason_t fw_plan_parse(fw_plan_t *out, const uint8_t *d, uint32_t n, const fw_robot_t *robot,
                                const uint32_t *prefix_crc)
 {
@@ -117,8 +125,10 @@ fw_plan_reason_t fw_plan_parse(fw_plan_t *out, const uint8_t *d, uint32_t n, con
 
     /* 1-4: what is needed to find the CRC. */
     if (n < FIXED_HEADER) return fail(out, FW_PLAN_SIZE_MISMATCH);
-    if (fw_rd_u32(d + OFF_MAGIC) != MAGIC) return fail(out, FW_PLAN_BAD_MAGIC);
-    if (fw_rd_u16(d + OFF_VERSION) != VERSION) return fail(out, FW_PLAN_UNSUPPORTED_VERSION);
+    {
+        const fw_plan_reason_t r = fw_plan_check_start(d, n);
+        if (r != FW_PLAN_OK) return fail(out, r);
+    }
     total = fw_rd_u32(d + OFF_TOTAL);
     if (total != n || total % 4u != 0u) return fail(out, FW_PLAN_SIZE_MISMATCH);
     /* 5: CRC. */

@@ -33,8 +33,13 @@ static fw_ack_t start(fw_upload_t *u, const fw_chunk_t *c)
     u->crc = PLAN_CRC32_INIT;
     memset(&u->plan, 0, sizeof u->plan);
     if (c->total_size < 96 || (uint32_t)c->total_size > u->capacity || c->total_size % 4 != 0) {
+        /* The document's order (rows 1-4): a table shorter than its fixed header
+         * is size_mismatch whatever it holds; otherwise the magic and version in
+         * the first chunk are judged before the size. */
+        const fw_plan_reason_t first =
+            c->total_size < 96 ? FW_PLAN_OK : fw_plan_check_start(c->data, (uint32_t)c->length);
         u->status = FW_UPLOAD_REFUSED;
-        u->reason = FW_PLAN_SIZE_MISMATCH;
+        u->reason = (int)(first != FW_PLAN_OK ? first : FW_PLAN_SIZE_MISMATCH);
         return ack(u, FW_UPLOAD_REFUSED, 0);
     }
     u->status = FW_UPLOAD_OK;

@@ -34,6 +34,7 @@ ROBOT_NAME_BYTES = 32
 MAX_JOINTS = 64
 MAX_CHANNELS = 512
 RAW_MAX = 32767
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 # The fixed header (little-endian): offsets as in docs/plan-format.md.
 _HEADER = struct.Struct("<4sHHIII32sIIHHIIIffIII")
@@ -321,7 +322,9 @@ def _check_values(p: Plan) -> None:
             lo[c] = -_limit_tol(sc[c], 0.0)
         elif name == "contact_active":
             lo[c], hi[c] = 0.0, 1.0
-    bad = (p.raw < -RAW_MAX) | ~((p.samples >= lo) & (p.samples <= hi))
+    # Beyond the largest float32 a value is inf in the firmware's float32 decoding: refused.
+    beyond_f32 = ~(np.abs(p.samples) <= FLOAT32_MAX)
+    bad = (p.raw < -RAW_MAX) | beyond_f32 | ~((p.samples >= lo) & (p.samples <= hi))
     # The C++ reader stops at the first bad value row by row, and checks the torque sum of
     # each row after the row's channels; find the first row with either defect.
     sums = []
@@ -340,6 +343,8 @@ def _check_values(p: Plan) -> None:
         c = int(np.flatnonzero(bad[k])[0])
         if p.raw[k, c] < -RAW_MAX:
             msg = f"sample {k} {names[c]}: raw -32768 is reserved"
+        elif beyond_f32[k, c]:
+            msg = f"sample {k} {names[c]} = {p.samples[k, c]:.9g} is beyond the float32 range"
         else:
             msg = f"sample {k} {names[c]} = {p.samples[k, c]:.9g} outside [{lo[c]:.9g}, {hi[c]:.9g}]"
     else:

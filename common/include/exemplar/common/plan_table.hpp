@@ -125,7 +125,10 @@ PlanCheck check_plan(const std::vector<uint8_t>& bytes, uint32_t expected_identi
 // a broken file shows as much of the header as can be read.
 // csv: one row per sample, "t_s" then every channel by name, values %.17g (exact
 // doubles); throws PlanFormatError for an invalid table.
-std::string inspect_plan(const std::vector<uint8_t>& bytes, bool csv, uint32_t expected_identity = 0);
+// expected_identity / expected_joints 0: not checked (as decode_plan); `inspect --robot`
+// gives both, so that it refuses what the firmware for that robot refuses, for the same reason.
+std::string inspect_plan(const std::vector<uint8_t>& bytes, bool csv, uint32_t expected_identity = 0,
+                         size_t expected_joints = 0);
 
 // CRC-32 (IEEE 802.3, zlib's crc32): the table's trailer and the robot identity.
 uint32_t plan_crc32(const uint8_t* data, size_t size);

@@ -65,6 +65,12 @@ typedef struct {
 fw_plan_reason_t fw_plan_parse(fw_plan_t *out, const uint8_t *bytes, uint32_t length,
                                const fw_robot_t *robot, const uint32_t *prefix_crc);
 
+/* Rows 2-3 of the document's validation (magic, format version) on the first
+ * `available` bytes of a table, for a caller that has only its start (the
+ * upload's first chunk): FW_PLAN_BAD_MAGIC, FW_PLAN_UNSUPPORTED_VERSION, or
+ * FW_PLAN_OK when both are right or fewer than 6 bytes are given. */
+fw_plan_reason_t fw_plan_check_start(const uint8_t *bytes, uint32_t available);
+
 /* "ok", "bad_magic", ... as in the document; "unknown" otherwise. */
 const char *fw_plan_reason_name(int reason);
 
