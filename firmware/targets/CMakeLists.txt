@@ -6,6 +6,7 @@
 #   the matrix  the core as C99 and C11, 64- and 32-bit (libcanard's warning
 #               set), each replaying the recording (ctest firmware.matrix.*);
 #               the cmocka unit tests also as C11 (C99 64-bit: firmware.test_*).
+#   plan_check/ exemplar-fw-plan-check: the core's verdict on plan table files.
 #   cortex-m4/  the core cross-compiled for a Cortex-M4F (arm-none-eabi-gcc,
 #               newlib), its size, and the recording replayed under QEMU
 #               (mps2-an386): ctest firmware.cortex_m4.qemu (slow), report.sh.
@@ -27,3 +28,17 @@ add_custom_target(exemplar_fw_scenario ALL DEPENDS ${FW_SCENARIO})
 
 include(matrix.cmake)
 include(cortex-m4/host.cmake)
+
+# exemplar-fw-plan-check: the core's verdict on plan table files (an upload of
+# each, and a whole-file parse; they must agree), no transport. ctest
+# firmware.plan_conformance runs it over the conformance corpus
+# (tests/data/plan-conformance/, docs/plan-format.md "Conformance corpus").
+add_executable(exemplar-fw-plan-check plan_check/plan_check.c)
+target_link_libraries(exemplar-fw-plan-check PRIVATE exemplar_fw_core)
+target_compile_options(exemplar-fw-plan-check PRIVATE ${EXEMPLAR_FW_C_FLAGS})
+target_compile_definitions(exemplar-fw-plan-check PRIVATE
+  EXEMPLAR_FW_DEFAULT_URDF="${CMAKE_SOURCE_DIR}/data/robot/humanoid.urdf")
+add_test(NAME firmware.plan_conformance
+  COMMAND exemplar-fw-plan-check --robot ${CMAKE_SOURCE_DIR}/data/robot/humanoid.urdf --joints 17
+          --expect ${CMAKE_SOURCE_DIR}/tests/data/plan-conformance/reasons.txt)
+set_tests_properties(firmware.plan_conformance PROPERTIES LABELS fast)

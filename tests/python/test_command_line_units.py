@@ -4,8 +4,8 @@ A flag whose value has a physical unit ends in that unit (-s, -hz, -m, -deg,
 -rad, -n, -kg), every time is in seconds (no flag ends in -ms), and counts and
 dimensionless values carry no suffix. This test reads the --help of every CLI
 (exemplar-plan and each subcommand, exemplar-sim, exemplar-fw, exemplar-bench-fw,
-every Python module and tools/ script with an argparse parser, and their
-subcommands), collects the flags that take a value, and fails when a flag's help
+exemplar-fw-plan-check, every Python module and tools/ script with an argparse
+parser, and their subcommands), collects the flags that take a value, and fails when a flag's help
 names a unit (as its metavar, as the first word of the help, first in
 parentheses, after a comma, after "in", or after a default value) that the
 flag's name does not end in. Compound units (N m/rad, rad^-2) are gains and
@@ -137,10 +137,11 @@ def run_help(cmd: list[str]) -> str:
 
 @pytest.fixture(scope="module")
 def helps() -> dict[str, list[dict]]:
-    for b in ("exemplar-plan", "exemplar-sim", "exemplar-fw", "exemplar-bench-fw"):
+    for b in ("exemplar-plan", "exemplar-sim", "exemplar-fw", "exemplar-bench-fw", "exemplar-fw-plan-check"):
         if not (BIN / b).is_file():
             pytest.fail(f"{BIN / b} is missing: build first (make)", pytrace=False)
-    cmds = [[str(BIN / "exemplar-plan")], [str(BIN / "exemplar-sim")], [str(BIN / "exemplar-fw")]] + python_clis()
+    cmds = [[str(BIN / "exemplar-plan")], [str(BIN / "exemplar-sim")], [str(BIN / "exemplar-fw")],
+            [str(BIN / "exemplar-fw-plan-check")]] + python_clis()
     with ThreadPoolExecutor(4) as pool:
         texts = dict(zip(map(tuple, cmds), pool.map(run_help, cmds)))
     # subcommands: exemplar-plan's (CLI11 "Subcommands:") and argparse's "{a,b,...}"
@@ -169,6 +170,7 @@ def test_every_cli_was_read(helps):
     names = {k: {f["name"] for f in v} for k, v in helps.items()}
     seen = set().union(*names.values())
     assert {"--lockstep-timeout-s", "--approach-s", "--rate-hz", "--can-step-timeout-s"} <= names["exemplar-fw"]
+    assert {"--robot", "--joints", "--buffer-bytes", "--expect"} <= names["exemplar-fw-plan-check"]
     assert {"--duration-s", "--command-timeout-s", "--can-bus-grace-s", "--stop-vision-at-s"} <= names["exemplar-sim"]
     assert {"--rate-hz", "--preload-n", "--carry-weight"} <= names["exemplar-plan plan"]
     assert {"--settle-s", "--timeout-s", "--lockstep-timeout-s", "--box-kp"} <= names["python -m exemplar.run"]
