@@ -6,6 +6,7 @@ exactly the manifest's reason for every file; and the committed corpus is exactl
 its generator writes. Wall time ~3 s (104 inspect processes, two at a time)."""
 import json
 import pathlib
+import re
 import subprocess
 from concurrent.futures import ThreadPoolExecutor
 
@@ -52,8 +53,12 @@ def firmware_reasons(paths):
         pytest.fail(f"{FW_CHECK} is missing: build it with `make` in {ROOT} first", pytrace=False)
     r = subprocess.run([str(FW_CHECK), "--robot", str(URDF), "--joints", str(len(Robot(URDF).actuated)),
                         *map(str, paths)], capture_output=True, text=True, timeout=60)
-    assert r.returncode in (0, 2), f"exemplar-fw-plan-check exit {r.returncode}:\n{r.stderr}"
+    # exit 1: the core's upload and its whole-file parse disagree on some file (said on stderr)
+    assert r.returncode in (0, 1, 2), f"exemplar-fw-plan-check exit {r.returncode}:\n{r.stderr}"
     got = {path: reason for reason, path in (line.split(" ", 1) for line in r.stdout.splitlines())}
+    for m in re.finditer(r"^exemplar-fw-plan-check: (.*): the upload says (\w+), the whole-file parse (\w+)$",
+                         r.stderr, re.M):
+        got[m.group(1)] = f"upload {m.group(2)}, parse {m.group(3)}"
     return [got.get(str(p), "no answer") for p in paths]
 
 
@@ -90,6 +95,6 @@ def test_every_reader_gives_every_file_its_reason(manifest, cli):
     identity, joints = robot_identity(URDF), len(Robot(URDF).actuated)
     py = [python_reason(p, identity, joints) for p in paths]
     wrong = [(n, w, c, f, p) for n, w, c, f, p in zip(names, want, cpp, fw, py) if not w == c == f == p]
-    table = "\n".join(f"{n:44} {w:22} {c:22} {f:22} {p:22}" for n, w, c, f, p in wrong)
+    table = "\n".join(f"{n:42} {w:21} {c:21} {f:21} {p:21}" for n, w, c, f, p in wrong)
     assert not wrong, (f"{len(wrong)} of {len(names)} files not given their reason by every reader:\n"
-                       f"{'file':44} {'expected':22} {'C++ inspect':22} {'firmware':22} {'Python':22}\n{table}")
+                       f"{'file':42} {'expected':21} {'C++ inspect':21} {'firmware':21} {'Python':21}\n{table}")
