@@ -480,13 +480,13 @@ def differences(files: dict[str, bytes], folder: pathlib.Path) -> list[str]:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m exemplar.formats.plan_conformance",
+    ap = argparse.ArgumentParser(prog="python -m exemplar.formats.plan_conformance", allow_abbrev=False,
                                  description="Write (or --check) the plan-table conformance corpus: malformed "
                                              "tables and the reason code every reader must give each "
                                              "(docs/plan-format.md, \"Conformance corpus\").")
-    ap.add_argument("--out", type=pathlib.Path, default=CORPUS_DIR,
+    ap.add_argument("--out", type=pathlib.Path, default=CORPUS_DIR, metavar="DIR",
                     help=f"the corpus folder (default {CORPUS_DIR.relative_to(ROOT)})")
-    ap.add_argument("--from", dest="source", type=pathlib.Path,
+    ap.add_argument("--from", dest="source", type=pathlib.Path, metavar="PLAN",
                     help=f"derive a new base from this real plan table (for {ROBOT_URDF.name}); default: the "
                          f"folder's own {BASE_NAME}")
     ap.add_argument("--check", action="store_true", help="write nothing; exit 1 if the folder differs")
