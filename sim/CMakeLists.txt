@@ -10,6 +10,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode>=0.16)  # Debian's: double precision
+find_package(Threads REQUIRED)  # the truth log's writer thread
 
 file(GLOB EXEMPLAR_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(exemplar_sim STATIC ${EXEMPLAR_SIM_SOURCES})
@@ -17,7 +18,7 @@ target_include_directories(exemplar_sim PUBLIC src)
 # exemplar_common only (robot description, scene, target, plan table): no KDL,
 # NLopt or Qhull in the simulator (tests/sim: sim.links_common_only).
 target_link_libraries(exemplar_sim PUBLIC exemplar_common exemplar_lcmtypes_cpp exemplar_can_c exemplar_lcm_filter PkgConfig::ODE
-  Eigen3::Eigen nlohmann_json::nlohmann_json)
+  Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(exemplar_sim PRIVATE -Wall -Wextra -Wpedantic -Werror)
 
 add_executable(exemplar-sim cli/main.cpp cli/sim_options.cpp)
