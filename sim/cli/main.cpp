@@ -15,7 +15,11 @@
 #include <chrono>
 #include <csignal>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <string>
 #include <iostream>
 #include <memory>
 
@@ -51,6 +55,15 @@ int main(int argc, char** argv) {
       } else {
         std::fprintf(stderr, "exemplar-sim: real time without SCHED_FIFO (not permitted): deadlines may slip under load\n");
       }
+    }
+    if (opt.cpu >= 0) {
+      // Before any thread starts (LCM's, the truth log's), so that all of them stay there:
+      // in real time, on the firmware's CPU (docs/realtime.md).
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      CPU_SET(opt.cpu, &set);
+      if (sched_setaffinity(0, sizeof set, &set) != 0)
+        throw std::runtime_error("--cpu " + std::to_string(opt.cpu) + ": cannot run there (" + std::strerror(errno) + ")");
     }
     std::unique_ptr<Transport> transport_owner;
     if (opt.transport == "can") {
@@ -96,9 +109,10 @@ int main(int argc, char** argv) {
                  static_cast<long long>(s.limp_episodes), static_cast<long long>(s.stale_commands),
                  static_cast<long long>(s.bad_commands), static_cast<long long>(transport.rx_errors()));
     if (!opt.loop.lockstep)
-      std::fprintf(stderr, "exemplar-sim: real time: %lld steps more than 1 ms late, the latest %.3f ms; %.3f ms of wall time slipped\n",
+      std::fprintf(stderr, "exemplar-sim: real time: %lld steps more than 1 ms late, the latest %.3f ms; %.3f ms of wall time slipped; "
+                 "the longest step took %.3f ms\n",
                    static_cast<long long>(s.late_steps), static_cast<double>(s.max_lateness_us) * 1e-3,
-                   static_cast<double>(s.slipped_us) * 1e-3);
+                   static_cast<double>(s.slipped_us) * 1e-3, static_cast<double>(s.max_step_us) * 1e-3);
     if (!transport.counters().empty()) std::fprintf(stderr, "exemplar-sim: %s\n", transport.counters().c_str());
     exemplar::sim_timing_t timing{};  // the same numbers as a message (EXEMPLAR_SIM_TIMING) for the host
     timing.utime = std::chrono::duration_cast<std::chrono::microseconds>(

@@ -54,6 +54,10 @@ SimOptions parse_sim_options(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--fifo", o.fifo,
                "real time: run at SCHED_FIFO priority 70 (below the firmware's 80) with mlockall, if permitted");
+  app.add_option("--cpu", o.cpu,
+                 "run every thread on this CPU (sched_setaffinity), e.g. the firmware's CPU in real time "
+                 "(docs/realtime.md)")
+      ->check(CLI::Range(0, 4095));
   app.add_flag("--brakes", o.loop.brakes,
                "start with every joint's holding brake on (the drives are off); the first TORQUE or SAFE command "
                "releases them, so a robot that waits in LIMP before it is armed does not sag");

@@ -22,6 +22,7 @@ struct SimOptions {
   double stop_joint_state_at = -1;  // s simulated, < 0: never (fault injection)
   double stop_vision_at = -1;       // s simulated, < 0: never
   bool fifo = false;                // real time: SCHED_FIFO 70 (and mlockall)
+  int cpu = -1;                     // >= 0: every thread on this CPU (--cpu)
 };
 
 // Parses argv; on --help or a usage error prints and exits (0 / 2).

@@ -232,7 +232,9 @@ void SimLoop::run_real_time(const std::atomic<bool>& stop) {
       const int64_t lateness = now - next_tick;
       if (lateness > kTickUs) ++stats_.late_steps;
       stats_.max_lateness_us = std::max(stats_.max_lateness_us, lateness);
+      const int64_t step_start = now_us();
       step(tau, limp || !fresh);
+      stats_.max_step_us = std::max(stats_.max_step_us, now_us() - step_start);
       next_tick += kTickUs;
       // Far behind (the process was not scheduled): resync instead of stepping the missed
       // ticks back to back. A burst applies one command, unanswered, for every missed

@@ -50,6 +50,7 @@ struct LoopStats {
   int64_t late_steps = 0;        // steps more than one tick late
   int64_t max_lateness_us = 0;
   int64_t slipped_us = 0;        // real time: wall time dropped by resyncing after a late step
+  int64_t max_step_us = 0;       // real time: the longest a step took (physics and publishing), wall time
 };
 
 class SimLoop {

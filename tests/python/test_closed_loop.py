@@ -166,18 +166,14 @@ def test_a_corrupt_plan_upload_is_never_armed(repo_root, tmp_path, ns):
     assert any(s.last_refusal != 0 for s in log["EXEMPLAR_FW_STATUS"]), "the refusals show in the status"
 
 
-# This machine (a shared 2-vCPU VM) stalls SCHED_FIFO threads for up to 2-5 ms
-# now and then (exemplar-bench-fw: worst period error ~4 ms; in a real-time run
-# the logger saw joint states 5 ms apart while the simulator stamped them 1 ms
-# apart). Three cycles without a joint state is a fault by the spec, and the
-# fault tests above keep it; the real-time run allows 10, so that it measures
-# the task and the timing rather than the host's worst stall.
-REALTIME_STALE_CYCLES = "10"
+# Real time with the firmware's default stale limit (3 cycles), as a user runs it: the
+# firmware and the simulator share one CPU (exemplar.run --rt-cpu auto; docs/realtime.md).
+# Load tolerated: measured beside one spinning process per core plus compile jobs (load
+# average 8 on 2 vCPUs): 10 of 10 runs succeeded.
 
 
 def test_real_time_run_succeeds_and_reports_its_timing(repo_root, tmp_path):
-    r, result = run(repo_root, "box-30x52", tmp_path / "rt", "--realtime", "--fw-arg=--joint-stale-cycles",
-                    f"--fw-arg={REALTIME_STALE_CYCLES}")
+    r, result = run(repo_root, "box-30x52", tmp_path / "rt", "--realtime")
     timing = result["timing"] if result else {}
     print(f"real-time run: {timing}")  # the numbers go to make bench too
     assert r.returncode == 0 and result["success"], failed(result) if result else r.stderr[-800:]

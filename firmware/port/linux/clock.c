@@ -1,4 +1,5 @@
-/* CLOCK_MONOTONIC / CLOCK_REALTIME, clock_nanosleep and SCHED_FIFO. */
+/* CLOCK_MONOTONIC / CLOCK_REALTIME, clock_nanosleep, SCHED_FIFO and CPU affinity. */
+#define _GNU_SOURCE /* cpu_set_t, sched_setaffinity */
 #include "clock.h"
 
 #include <errno.h>
@@ -36,4 +37,16 @@ int clock_try_realtime(void)
     if (sched_setscheduler(0, SCHED_FIFO, &p) != 0) return 0;
     (void)mlockall(MCL_CURRENT | MCL_FUTURE);
     return 1;
+}
+
+int clock_pin_cpu(int cpu)
+{
+    cpu_set_t set;
+    if (cpu < 0 || cpu >= CPU_SETSIZE) {
+        errno = EINVAL;
+        return -1;
+    }
+    CPU_ZERO(&set);
+    CPU_SET((size_t)cpu, &set);
+    return sched_setaffinity(0, sizeof set, &set);
 }

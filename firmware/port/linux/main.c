@@ -1,6 +1,7 @@
 /* exemplar-fw: the servo loop on Linux (options, robot identity, transport:
  * LCM or CAN FD, optional plan preload, then the real-time or lockstep loop
  * until SIGINT/SIGTERM). */
+#include <errno.h>
 #include <signal.h>
 #include <stdio.h>
 #include <string.h>
@@ -59,6 +60,12 @@ int main(int argc, char **argv)
      * beside other load faulted joint_stale in 3 of 3 runs here while the
      * 1 kHz loop itself missed no deadline: the states waited in the socket. */
     if (!opt.lockstep && opt.realtime && clock_try_realtime()) timing = APP_TIMING_TIMER_FIFO;
+    /* The CPU too before any thread starts (docs/realtime.md: on the simulator's CPU, a
+     * vCPU the hypervisor pauses stops both sides at once instead of starving one). */
+    if (opt.cpu >= 0 && clock_pin_cpu(opt.cpu) != 0) {
+        fprintf(stderr, "exemplar-fw: --cpu %d: cannot run there (%s)\n", opt.cpu, strerror(errno));
+        return 2;
+    }
     memset(&tx, 0, sizeof tx);
     app_init(&g_app, &cfg, &tx, timing, opt.rate_hz);
     if (can ? can_transport_open(opt.can_ifs, &g_app, &tx, opt.lockstep, opt.can_step_timeout_s) != 0

@@ -45,6 +45,8 @@ static void usage(FILE *f)
             "                          loop, a count (default 3)\n"
             "  --lockstep-timeout-s S  lockstep: without a joint state for S seconds while\n"
             "                          driving, step on the timer (faults follow) (default 0.5)\n"
+            "  --cpu N                 run every thread on CPU N (sched_setaffinity), e.g. the\n"
+            "                          simulator's CPU in real time (docs/realtime.md) (default: any)\n"
             "  --no-realtime           do not try SCHED_FIFO / mlockall\n"
             "  --quiet                 no progress lines on stderr\n"
             "  -h, --help              this text\n",
@@ -79,6 +81,7 @@ int fw_parse_options(int argc, char **argv, fw_options_t *o)
     o->can_ifs = "vcan0,vcan1,vcan2,vcan3,vcan4";
     o->can_step_timeout_s = 0.05;
     o->realtime = 1;
+    o->cpu = -1;
     for (i = 1; i < argc; ++i) {
         const char *a = argv[i];
         const char *next = i + 1 < argc ? argv[i + 1] : NULL;
@@ -119,6 +122,10 @@ int fw_parse_options(int argc, char **argv, fw_options_t *o)
             ++i;
         } else if (!strcmp(a, "--lockstep-timeout-s")) {
             if (!number(a, next, 0.001, 3600.0, &o->lockstep_timeout_s)) return 2;
+            ++i;
+        } else if (!strcmp(a, "--cpu")) {
+            if (!number(a, next, 0.0, 4095.0, &v)) return 2;
+            o->cpu = (int)v;
             ++i;
         } else if (!strcmp(a, "--no-realtime")) {
             o->realtime = 0;

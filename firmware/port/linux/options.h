@@ -17,6 +17,7 @@ typedef struct {
     int joint_stale_cycles;     /* cycles without a joint state that fault the loop (3) */
     double lockstep_timeout_s;  /* lockstep: no joint state this long while driving -> step on the timer */
     int realtime;               /* try SCHED_FIFO + mlockall */
+    int cpu;                    /* >= 0: run every thread on this CPU (--cpu); -1: wherever */
     int quiet;
 } fw_options_t;
 

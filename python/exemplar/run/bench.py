@@ -119,8 +119,8 @@ def main(argv=None) -> int:
                       f"{'met' if 60 / cpu >= 30 else 'NOT met'})")
         if not args.realtime:
             return 0
-        # 10 stale cycles allowed, as in tests/python/test_closed_loop.py (host stalls of 2-5 ms)
-        result = one_run(pathlib.Path(tmp) / "realtime", "--realtime", "--fw-arg=--joint-stale-cycles", "--fw-arg=10")
+        # the default stale limit (3 cycles), as tests/python/test_closed_loop.py
+        result = one_run(pathlib.Path(tmp) / "realtime", "--realtime")
         t = result.get("timing", {})
         print(f"closed loop (real time): {t.get('cycles', 0)} firmware cycles at 1 kHz, {t.get('overruns', 0)} deadline "
               f"misses, period error per 100 ms: median of maxima {t.get('period_max_error_us_median', float('nan')):.0f} us, "

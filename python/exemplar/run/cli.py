@@ -35,6 +35,10 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--scenario", help="simulator scenario JSON (sim/README.md)")
     ap.add_argument("--out", default=str(ROOT / "out" / "run"), help="output folder")
     ap.add_argument("--realtime", action="store_true", help="firmware on its 1 kHz timer, simulator in real time")
+    ap.add_argument("--rt-cpu", default="auto", metavar="{auto,none,N}",
+                    help="--realtime: the one CPU the firmware and the simulator share (auto: the highest this "
+                         "process may use, when it may use two or more; none: leave placement to the kernel; "
+                         "docs/realtime.md says why)")
     ap.add_argument("--settle-s", type=float, default=1.0, help="s to wait after the plan before judging (>= 1)")
     ap.add_argument("--beta", type=float, default=0.5, help="the plan's quality parameter, dimensionless (force bound 1/beta)")
     ap.add_argument("--timeout-s", type=float, default=30.0, help="s to wait for each part before giving up")

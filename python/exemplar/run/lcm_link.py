@@ -17,7 +17,7 @@ import subprocess
 
 from exemplar.paths import BIN
 from exemplar.procs.process import stop_processes, wait_quiet
-from exemplar.run.link import Link, Refused, RunError, log
+from exemplar.run.link import Link, Refused, RunError, log, realtime_cpu
 
 CH_SIM_TIMING = "EXEMPLAR_SIM_TIMING"
 CH_SIM_STATUS = "EXEMPLAR_SIM_STATUS"
@@ -61,6 +61,7 @@ class LcmLink(Link):
         self.sim_timing = None
         self.sim_held_us = -1  # simulated us at which the simulator last said it holds
         self.clocked = not args.realtime
+        self.rt_cpu = None  # real time: the CPU the firmware and the simulator share (check())
         self.grants: list[int] = []  # every clock grant sent, simulated us (result.json)
 
     # -- the parts ----------------------------------------------------------------
@@ -72,6 +73,8 @@ class LcmLink(Link):
             self.isolation_kind, _ = choose(getattr(self.args, "isolation", "auto"))
         except IsolationError as e:
             raise RunError(2, str(e))
+        if self.args.realtime:
+            self.rt_cpu = realtime_cpu(getattr(self.args, "rt_cpu", "auto"))
 
     def start(self, first_posture) -> None:
         from exemplar.procs.isolation import IsolationError, isolate
@@ -96,6 +99,10 @@ class LcmLink(Link):
         # this shared machine made the simulator go limp mid-tumble in a trial.
         fw_args = ["--transport", "lcm", "--lcm-url", LCM_URL, "--quiet", "--approach-s", str(args.approach_s)] + \
             ([] if args.realtime else ["--lockstep", "--lockstep-timeout-s", str(args.lockstep_timeout_s)])
+        pin = [] if self.rt_cpu is None else ["--cpu", str(self.rt_cpu)]
+        if pin:
+            log(f"real time: the firmware and the simulator share CPU {self.rt_cpu} (--rt-cpu)")
+        fw_args += pin
         self.fw = FirmwareProcess(BIN / "exemplar-fw", fw_args + list(args.fw_arg or ()), ns=ns, log_dir=out)
         lc = ns.lcm()
         with ns.entered():
@@ -113,6 +120,7 @@ class LcmLink(Link):
                     "--target", str(args.target), "--brakes"] + \
             (["--fifo"] if args.realtime else
              ["--lockstep", "--clock-grants", "--command-timeout-s", str(args.lockstep_timeout_s)])
+        sim_args += pin
         # The simulator writes its truth itself: the judge's input, whole and in simulated time
         # (lcm-logger, a normal-priority process, dropped 44 of 7721 truth messages in gaps of
         # 2-13 while a lockstep run settled at full speed). With --record truth it is OUT/run.lcm.

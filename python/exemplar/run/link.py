@@ -17,6 +17,7 @@ awaited).
 from __future__ import annotations
 
 import abc
+import os
 import sys
 import time
 
@@ -49,6 +50,28 @@ class Refused(RunError):
     def __init__(self, command: str, status, message: str):
         super().__init__(1, message)
         self.command, self.status, self.reason = command, status, status.last_refusal
+
+
+def realtime_cpu(choice: str) -> int | None:
+    """--rt-cpu: the CPU that the firmware and the simulator share in real time, or None.
+
+    auto takes the highest CPU this process may run on, when it may run on two or more
+    (the host and everything else keep the others); none, or a single CPU, leaves
+    placement to the kernel. Why one shared CPU: docs/realtime.md (on a VM whose vCPUs
+    the hypervisor pauses for ~2-15 ms, a pause of the simulator's vCPU alone starved
+    the firmware of joint states; on one vCPU both stop together)."""
+    allowed = sorted(os.sched_getaffinity(0))
+    if choice == "none":
+        return None
+    if choice == "auto":
+        return allowed[-1] if len(allowed) >= 2 else None
+    try:
+        cpu = int(choice)
+    except ValueError:
+        raise RunError(2, f"--rt-cpu must be auto, none or a CPU number, got {choice!r}") from None
+    if cpu not in allowed:
+        raise RunError(2, f"--rt-cpu {cpu}: this process may run only on CPUs {allowed}")
+    return cpu
 
 
 class Link(abc.ABC):
