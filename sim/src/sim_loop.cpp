@@ -195,7 +195,11 @@ void SimLoop::run_lockstep(const std::atomic<bool>& stop) {
 void SimLoop::run_real_time(const std::atomic<bool>& stop) {
   exemplar::joint_command_t latest{};
   bool have_command = false;
-  int64_t latest_at = 0, next_tick = 0, waiting_published_at = now_us();
+  // A command's age is counted in the simulator's ticks, not in wall time: after a pause of
+  // the whole machine (a vCPU the hypervisor stopped for 100 ms, docs/realtime.md) the loop
+  // resyncs and simulated time has not moved, so the firmware, paused with it, is not late;
+  // timed on the wall clock the robot went limp for 84 ms and a hand left the box.
+  int64_t latest_step = 0, next_tick = 0, waiting_published_at = now_us();
   while (!stop.load() && !finished()) {
     const int64_t t = now_us();
     int64_t wake = state_ == State::Waiting ? waiting_published_at + options_.republish_us : next_tick;
@@ -204,7 +208,7 @@ void SimLoop::run_real_time(const std::atomic<bool>& stop) {
     const std::vector<exemplar::joint_command_t> commands = transport_.take_commands();
     if (!commands.empty()) {
       latest = commands.back();
-      latest_at = now_us();
+      latest_step = world_.steps();
       have_command = true;
     }
     const int64_t now = now_us();
@@ -219,7 +223,7 @@ void SimLoop::run_real_time(const std::atomic<bool>& stop) {
       }
     }
     if (state_ != State::Waiting && now >= next_tick) {
-      const bool fresh = now - latest_at < options_.command_timeout_us;
+      const bool fresh = (world_.steps() - latest_step) * kTickUs < options_.command_timeout_us;
       if (!fresh && state_ == State::Running) {
         ++stats_.limp_episodes;
         set_state(State::Limp, "no " + transport_.command_noun() + " within " + std::to_string(options_.command_timeout_us / 1000) +

@@ -8,7 +8,8 @@ the firmware's part in lockstep.
 - missing commands: when the peer stops answering, the simulator says so on
   stderr and in sim_status_t within 100 ms (plus scheduling slack), keeps
   stepping limp in real time at 1 kHz, and resumes lockstep when answers return;
-- real time: without --lockstep it steps at 1 kHz of wall clock.
+- real time: without --lockstep it steps at 1 kHz of wall clock; stopped together
+  with its peer (a paused machine), it resyncs and does not go limp.
 
 Each scenario runs in its own isolation (exemplar.procs.isolation, pytest
 --isolation: a private network namespace, loopback with a multicast route, or an
@@ -208,10 +209,47 @@ def scenario_real_time(ns, args):
             "span": running[-1][0] - running[0][0] if len(running) > 1 else 0}
 
 
+def simulator_pid(popen):
+    """The exemplar-sim process itself: `popen`, or its child when the isolation runs it through a
+    prefix (nsenter) that forks."""
+    for _ in range(100):
+        pids = [popen.pid] + [int(d) for d in __import__("os").listdir("/proc") if d.isdigit()]
+        for pid in pids:
+            try:
+                exe = pathlib.Path(f"/proc/{pid}/exe").resolve()
+                ppid = int(pathlib.Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+            except (OSError, ValueError, IndexError):
+                continue
+            if exe == SIM.resolve() and (pid == popen.pid or ppid == popen.pid):
+                return pid
+        time.sleep(0.02)
+    raise AssertionError("no exemplar-sim process under the isolation's prefix")
+
+
+def scenario_paused(ns, args):
+    """Real time; after `pause_at` steps the simulator is stopped (SIGSTOP) for `pause_s` seconds, as a
+    whole machine paused by its hypervisor: no joint states, so the peer sends no commands either."""
+    import os
+    import signal
+    workdir = pathlib.Path(args["workdir"])
+    stderr = workdir / "sim-paused.err"
+    sim = start_sim(ns, ["--duration-s", str(args["seconds"]), "--plan", args["plan"]], stderr)
+    peer = Peer(ns)
+    pid = simulator_pid(sim)
+    peer.spin(30, until=lambda: any(step >= args["pause_at"] for _, step, *_ in peer.states))
+    os.kill(pid, signal.SIGSTOP)
+    time.sleep(args["pause_s"])
+    os.kill(pid, signal.SIGCONT)
+    peer.spin(30, until=lambda: sim.poll() is not None)
+    rc = finish(sim)
+    return {"rc": rc, "stderr": stderr.read_text(), "limp_statuses": [m for _, state, m in peer.statuses if state == 2]}
+
+
 # ----------------------------------------------------------------------------- pytest side
 
 
-SCENARIOS = {"lockstep": scenario_lockstep, "missing": scenario_missing, "real_time": scenario_real_time}
+SCENARIOS = {"lockstep": scenario_lockstep, "missing": scenario_missing, "real_time": scenario_real_time,
+             "paused": scenario_paused}
 
 
 ISOLATION = ["auto"]  # pytest --isolation (set by the autouse fixture below)
@@ -318,3 +356,14 @@ def test_real_time_mode_steps_at_one_kilohertz(plan_file, tmp_path):
     t = r["timing"]
     assert t is not None and not t.lockstep and t.steps == 600 and t.max_lateness_us >= 0
     assert f"real time: {t.late_steps} steps more than 1 ms late, the latest {t.max_lateness_us * 1e-3:.3f} ms;" in r["stderr"]
+
+
+def test_real_time_a_pause_of_the_whole_machine_is_not_a_missing_command(plan_file, tmp_path):
+    # A command's age is counted in simulated ticks (docs/realtime.md): stopped for 300 ms with
+    # its peer, the simulator resyncs and goes on under command; on the wall clock it went limp.
+    r = run_in_netns("paused", {"seconds": 0.8, "plan": plan_file, "workdir": str(tmp_path), "pause_at": 200,
+                                "pause_s": 0.3})
+    assert r["rc"] == 0, r["stderr"]
+    slipped = re.search(r"([0-9.]+) ms of wall time slipped", r["stderr"])
+    assert slipped and float(slipped.group(1)) >= 250, r["stderr"]
+    assert "robot limp" not in r["stderr"] and not r["limp_statuses"], r["stderr"]
