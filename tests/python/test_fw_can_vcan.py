@@ -157,9 +157,11 @@ def replay_over_lcm(ns, plan_file, r, rows, approach):
     import select
     import time
 
+    # --lockstep-timeout-s: this process feeds it, and beside a CPU hog it can stall for longer than
+    # the default 0.5 s; the firmware would then step on its timer, steps the CAN run did not have
     fw = FirmwareProcess(FW, ["--transport", "lcm", "--lcm-url", ns.url, "--lockstep", "--approach-s", approach,
                               "--contact-ramp-s", 0,  # as the CAN scenario "run" (tests/vcan/fw_scenarios.py)
-                              "--plan", plan_file], ns=ns)
+                              "--lockstep-timeout-s", 60, "--plan", plan_file], ns=ns)
     lc = ns.lcm()
     link = FirmwareLink(lc)
     got = {}
@@ -197,6 +199,7 @@ def replay_over_lcm(ns, plan_file, r, rows, approach):
                     lc.handle()
     finally:
         fw.stop()
+    assert "stepping on the timer" not in fw.output(), fw.output()[-800:]
     return got, cycles
 
 
@@ -208,22 +211,32 @@ def raw_torque(t):
 
 
 def test_lockstep_torques_equal_the_firmware_over_lcm(out, ns, plan_file):
+    """The same inputs give the same torques, however the wall clock went: in the CAN run every
+    10th box sample's frames came twice, the second time after its step had run, and the drives
+    stopped for a second in the plan (tests/vcan/fw_scenarios.py run)."""
     r = scenario(out, "run")
-    rows, _ = emu_log(out, "run")
+    rows, notes = emu_log(out, "run")
+    fw_text = fw_counters(out, "run")["text"]
+    assert "stepping on the timer" not in fw_text  # the stall was waited out, not stepped through
+    assert r["stall"]["seconds"] >= 1.0 and r["stall"]["after_cycles"] > r["start"]["cycles"]
+    repeated = int(re.search(r"repeated box steps (\d+)", notes[-1]).group(1))
+    seen = int(re.search(r"repeated box states (\d+)", fw_text).group(1))
+    assert repeated >= 3 and seen >= repeated  # each one seen, none taken (and any the drives resent after 1 s)
     got, cycles = replay_over_lcm(ns, plan_file, r, rows, 0.2)
     assert r["gains"]["last_refusal"] == 0
     assert cycles == {k: r[k]["cycles"] for k in ("gains", "arm", "start")}  # same cycles on both
-    worst, compared = 0, 0
+    worst, compared, differing = 0, 0, 0
     for row in rows:
         c = got[row["k"]]
         assert c.mode == (LIMP if row["k"] < r["arm"]["cycles"] else TORQUE), row["k"]
         lcm = np.array([raw_torque(t) if c.mode != LIMP else 0 for t in c.torque[:J]])
         diff = np.abs(lcm - row["torque"])
         worst = max(worst, int(diff.max()))
+        differing += int(diff.max() > 0)
         compared += 1
     running = [row for row in rows if row["k"] >= r["start"]["cycles"]]
     assert len(running) >= 400 and any(np.abs(row["torque"]).max() > 100 for row in running)  # real torques
-    assert worst == 0, f"CAN and LCM torques differ by up to {worst} x 0.005 N m"
+    assert worst == 0, f"CAN and LCM torques differ in {differing} of {compared} steps, by up to {worst} x 0.005 N m"
     print(f"\n{compared} steps ({len(running)} RUNNING): CAN SERVO torques = LCM firmware's, encoded, exactly")
 
 

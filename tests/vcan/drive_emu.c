@@ -6,14 +6,17 @@
  *
  *   lockstep --log FILE [--q0 a,b,...] [--steps N] [--timeout-s S] [--box-every N]
  *            [--silence-node N --after-torque M] [--error-node N --after-torque M]
- *            [--junk-at K] [--stop-after-torque M]
+ *            [--junk-at K] [--stop-after-torque M] [--repeat-box-every M]
  *       step k: BOX_STATE (every N steps), every drive's FEEDBACK seq k mod 256,
  *       HEARTBEATs every 10 steps, then wait for SERVO seq k on all five buses,
  *       apply and log one line per step (see log_step). Faults on request:
  *       a node silent from its M-th torque step on, a node whose heartbeat
  *       reports error_bits 0x2 from then until REQUEST CLEAR_ERRORS, and at step K
  *       frames of a bad length / unknown id (plus two the kernel filters drop);
- *       it stops by itself after M steps in TORQUE if asked.
+ *       it stops by itself after M steps in TORQUE if asked. --repeat-box-every M:
+ *       every M-th BOX_STATE step is sent again (BOX_STATE and FEEDBACK, the same
+ *       frames) once its SERVO frames have come, as a node that resent them while
+ *       the answer was slow would: the firmware must not take that box sample twice.
  *       Exits 0 on SIGTERM/SIGINT or after N steps, 3 when no SERVO came for S s.
  *   echo [--q0 ...] [--duration-s S] [--log FILE]
  *       real time: each SERVO frame is answered at once by its bus's FEEDBACKs
@@ -56,7 +59,7 @@ static double q0[NJ];
 static int16_t applied[NJ];
 static uint8_t bus_mode[NB];
 static int error_active[NJ];
-static unsigned long tx_fail, other_frames, requests;
+static unsigned long tx_fail, other_frames, requests, repeats;
 
 static void on_signal(int s)
 {
@@ -219,7 +222,7 @@ static int lockstep(int argc, char **argv)
 {
     const char *log_path = NULL;
     long steps = -1, k, torque_steps = 0, junk_at = -1, after = 100, stop_after = -1;
-    int silence_node = 0, error_node = 0, box_every = BOX_EVERY_STEPS, i, j;
+    int silence_node = 0, error_node = 0, box_every = BOX_EVERY_STEPS, repeat_box_every = 0, i, j;
     double timeout = 20.0;
     FILE *log;
     for (i = 2; i < argc; ++i) {
@@ -234,6 +237,7 @@ static int lockstep(int argc, char **argv)
         else if (!strcmp(argv[i], "--after-torque")) after = atol(v), ++i;
         else if (!strcmp(argv[i], "--junk-at")) junk_at = atol(v), ++i;
         else if (!strcmp(argv[i], "--stop-after-torque")) stop_after = atol(v), ++i;
+        else if (!strcmp(argv[i], "--repeat-box-every")) repeat_box_every = atoi(v), ++i;
         else {
             fprintf(stderr, "drive-emu: unknown option %s\n", argv[i]);
             return 2;
@@ -302,6 +306,13 @@ static int lockstep(int argc, char **argv)
             }
         }
         if (stop) break;
+        if (box && repeat_box_every > 0 && (k / box_every) % repeat_box_every == 0) {
+            /* the same frames again, after the step ran: a BOX_STATE repeated late */
+            send_box(seq, theta_raw, age);
+            for (j = 0; j < NJ; ++j)
+                if (j + 1 != silent) send_feedback(j, seq, k, &qr[j], &qdr[j]);
+            repeats++;
+        }
         if (bus_mode[0] && bus_mode[1] && bus_mode[2] && bus_mode[3] && bus_mode[4]) torque_steps++;
         fprintf(log, "%ld %lld %d %d %u %d", k, (long long)(now_s() * 1e6), box, (int)theta_raw, age, silent);
         for (j = 0; j < (int)NB; ++j) fprintf(log, " %d", bus_mode[j]);
@@ -311,7 +322,8 @@ static int lockstep(int argc, char **argv)
         for (j = 0; j < NJ; ++j) fprintf(log, " %d", taur[j]);
         fputc('\n', log);
     }
-    fprintf(log, "# end %ld steps, tx failures %lu, other frames %lu, requests %lu\n", k, tx_fail, other_frames, requests);
+    fprintf(log, "# end %ld steps, tx failures %lu, other frames %lu, requests %lu, repeated box steps %lu\n", k, tx_fail,
+            other_frames, requests, repeats);
     fclose(log);
     fprintf(stderr, "drive-emu: %ld lockstep steps, tx failures %lu\n", k, tx_fail);
     return 0;

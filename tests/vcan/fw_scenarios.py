@@ -11,7 +11,9 @@ wall time, and what the host did), the drives' log OUT/<name>.emu.log (one line
 per lockstep step: inputs sent, SERVO torques received) and the firmware's
 stderr OUT/<name>.fw.txt. The test then judges them.
   run       lockstep, no plan: upload cut after 300 frames, LOAD and ARM refused,
-            the upload resumed, LOAD, ARM, START, 0.6 s of the plan; junk frames at step 50
+            the upload resumed, LOAD, ARM, START, 0.6 s of the plan; junk frames at step 50;
+            every 10th box sample's frames sent again late; the drives stopped (SIGSTOP)
+            for STALL_S in the plan, as a loaded machine stops them: the torques must not change
   silent    lockstep, --plan: ARM; drive node 9 goes silent after 100 torque steps
   error     lockstep, --plan: ARM; drive node 12 reports error_bits 0x2 in its heartbeat; RESET
   flood     lockstep, --plan: ARM (a long approach); node 40 floods vcan0 for 3 s
@@ -20,6 +22,7 @@ stderr OUT/<name>.fw.txt. The test then judges them.
 """
 import json
 import pathlib
+import signal
 import subprocess
 import sys
 import time
@@ -38,6 +41,12 @@ FLOOD_ID = LAY.can_id(FLOOD_NODE, LAY.cmds["HEARTBEAT"])
 RT_RATE = 200
 GAINS = {"box_kp": 1.0, "box_kd": 0.1, "joint_gain_scale": 0.1}
 RUN_TORQUE_STEPS = 850
+STALL_S = 1.0  # run: the drives stopped this long (wall s), more than exemplar-fw's default --lockstep-timeout-s 0.5
+# run, flood: exemplar-fw --lockstep-timeout-s. Beside a CPU hog a TCG vCPU stalls for tenths of a
+# second; at the default 0.5 s the firmware then stepped on its own timer, without a joint state:
+# steps the same inputs do not have (one stale joint state in a flood run, torques off for
+# hundreds of steps in a run). The escape hatch is for a real absence.
+LOCKSTEP_TIMEOUT_S = 5
 
 
 class Host:
@@ -143,8 +152,10 @@ def run(host, out, plan_path, q0):
     plan = pathlib.Path(plan_path).read_bytes()
     # a step waits up to 5 s for its 17 FEEDBACK frames: on a loaded host a TCG vCPU can
     # stall for tenths of a second, and this run must have a joint state in every step
-    sc = Scenario(host, out, "run", ["--lockstep", "--approach-s", "0.2", "--contact-ramp-s", "0", "--can-step-timeout-s", "5"],
-                  ["lockstep", "--q0", q0, "--junk-at", 50, "--stop-after-torque", RUN_TORQUE_STEPS])
+    sc = Scenario(host, out, "run", ["--lockstep", "--approach-s", "0.2", "--contact-ramp-s", "0", "--can-step-timeout-s", "5",
+                                     "--lockstep-timeout-s", LOCKSTEP_TIMEOUT_S],
+                  ["lockstep", "--q0", q0, "--junk-at", 50, "--stop-after-torque", RUN_TORQUE_STEPS,
+                   "--repeat-box-every", 10])
     r = sc.rec
     r["cut"] = host.upload(plan, stop_after_frames=300)
     r["load_after_cut"] = host.command("load")
@@ -158,6 +169,12 @@ def run(host, out, plan_path, q0):
     c_arm = r["arm"]["cycles"]
     host.wait(lambda s: s["cycles"] >= c_arm + 260, 30.0, "the approach (0.2 s) to be over")
     r["start"] = host.command("start")
+    c_start = r["start"]["cycles"]
+    host.wait(lambda s: s["cycles"] >= c_start + 150, 30.0, "150 steps of the plan")
+    sc.emu.send_signal(signal.SIGSTOP)  # the drives stall, as under load; the firmware must wait
+    host.pump(STALL_S)
+    sc.emu.send_signal(signal.SIGCONT)
+    r["stall"] = {"seconds": STALL_S, "after_cycles": host.statuses[-1]["cycles"]}
     # the drives stop by themselves RUN_TORQUE_STEPS after ARM (~0.5 s of the plan): their
     # robot does not move, so a longer run ends in a torque-limit fault sooner or later
     host.wait(lambda s: sc.emu.poll() is not None, 60.0, "the drives' last step")
@@ -195,7 +212,8 @@ def flood(host, out, plan_path, q0):
     # a step waits up to 5 s for its feedback: under TCG on a loaded host a starved process
     # can stall for tenths of a second, which is not what this scenario is about
     sc = Scenario(host, out, "flood", ["--lockstep", "--plan", plan_path, "--approach-s", "60",
-                                       "--can-step-timeout-s", "5"], ["lockstep", "--q0", q0])
+                                       "--can-step-timeout-s", "5", "--lockstep-timeout-s", LOCKSTEP_TIMEOUT_S],
+                  ["lockstep", "--q0", q0])
     r = sc.rec
     host.wait(lambda s: s["cycles"] > 20, 10.0, "flood: the first steps")
     r["arm"] = host.command("arm")

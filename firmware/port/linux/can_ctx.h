@@ -39,6 +39,8 @@ typedef struct {
     int box_pending, box_valid;
     float box_theta;
     int64_t box_age_us;
+    int have_box_seq;           /* lockstep: box_seq is the counter of the latest sample taken */
+    uint8_t box_seq;
     /* upload (the latest UPLOAD_BEGIN) */
     int have_begin;
     int32_t up_id, up_size;
@@ -52,7 +54,7 @@ typedef struct {
     /* counters */
     uint8_t hb_counter, status_counter;
     int64_t last_hb_ns, cycles_since_hb;
-    uint64_t ignored, late, limp_frames, stray_upload, partial_steps, repeats;
+    uint64_t ignored, late, limp_frames, stray_upload, partial_steps, repeats, box_repeats;
     /* the latest SERVO frames, sent again if the simulator repeats the step they answered */
     uint8_t servo_data[EXEMPLAR_CAN_BUS_COUNT][CANFD_MAX_DLEN];
     int servo_len[EXEMPLAR_CAN_BUS_COUNT];

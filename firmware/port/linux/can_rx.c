@@ -50,6 +50,16 @@ static void on_box(const can_bus_frame_t *f)
     valid = m.valid != 0;
     theta = (float)exemplar_can_box_state_theta_decode(m.theta);
     if (g_can.lockstep) { /* its capture time needs the step it belongs to */
+        if (g_can.have_box_seq && m.seq == g_can.box_seq) {
+            /* The frame counter of the sample just taken: the same sample sent again (a
+             * vision node repeating itself while the step went unanswered). Taken, it
+             * would land in a later step than the first copy, as late as the wall clock
+             * made it: the run would not reproduce. */
+            g_can.box_repeats++;
+            return;
+        }
+        g_can.have_box_seq = 1;
+        g_can.box_seq = m.seq;
         g_can.box_pending = 1;
         g_can.box_valid = valid;
         g_can.box_theta = theta;

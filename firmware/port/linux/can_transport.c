@@ -122,13 +122,13 @@ void can_transport_report(void)
     fprintf(stderr,
             "exemplar-fw: can: %lld cycles; rx %llu frames, tx %llu, error frames %llu, tx retries %llu, "
             "tx dropped %llu, rx_errors %lld, late %llu, ignored %llu, partial steps %llu, limp feedback %llu, "
-            "repeated feedback %llu, drains deferred %llu\n",
+            "repeated feedback %llu, repeated box states %llu, drains deferred %llu\n",
             (long long)g_can.hist_n, (unsigned long long)g_can.bus.rx_frames, (unsigned long long)g_can.bus.tx_frames,
             (unsigned long long)g_can.bus.error_frames, (unsigned long long)g_can.bus.tx_retries,
             (unsigned long long)g_can.bus.tx_dropped, (long long)s.rx_errors, (unsigned long long)g_can.late,
             (unsigned long long)g_can.ignored, (unsigned long long)g_can.partial_steps,
             (unsigned long long)g_can.limp_frames, (unsigned long long)g_can.repeats,
-            (unsigned long long)g_can.rx_deferred);
+            (unsigned long long)g_can.box_repeats, (unsigned long long)g_can.rx_deferred);
     fprintf(stderr,
             "exemplar-fw: can: per cycle: rx (read + decode) median %.1f us, p99 %.1f us, max %.1f us; "
             "tx (pack + send 5 SERVO) median %.1f us, p99 %.1f us, max %.1f us\n",
