@@ -13,6 +13,14 @@ candump log of the five buses. The tests judge result.json (the simulator's
 truth, exemplar.run.success) and decode the candump logs on the host with
 exemplar.canbus.decode (Python under TCG decodes ~1000 frames/s; a run has ~160 000).
 
+Then, in the same boot, a short run twice at once, each on its own five buses, each
+the other's load (REPEAT_ARGS: the box perceived from 3 samples, a 0.2 s approach, and a
+drive error at 0.3 s that faults the firmware before START, so ~1.8 s of simulated time
+instead of ~7.5): the host grants the simulated clock over LCM and acts at stated
+simulated times, so the two give the same truth log byte for byte. Its truth_sha256 cannot
+be checked against an LCM run's instead: over CAN the firmware sees quantised FEEDBACK and
+the drives apply quantised SERVO torques, so the physics is not the LCM run's.
+
 -cpu Nehalem: QEMU 7.2's TCG emulates the AVX2/FMA code glibc picks under
 -cpu max slowly; the loop runs ~1.6x faster without it (tests/vcan/README.md).
 Never skipped: if the VM or the namespace cannot be had, the fixture fails with
@@ -36,6 +44,9 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 RUN = ROOT / "tests" / "vcan" / "run.sh"
 BIN = ROOT / "build" / "bin"
 TARGETS = ["box-example", "box-30x52"]
+REPEATS = ["repeat-a", "repeat-b"]  # the same short run twice at once
+REPEAT_ARGS = ["--perceive-samples", "3", "--approach-s", "0.2", "--settle-s", "1",
+               "--sim-arg=--can-fault", "--sim-arg=drive_error:12:2@0.3"]
 CHECKS = {"final angle", "at rest", "hand slip", "hand left surface", "force bound", "torque at limit",
           "firmware faults"}
 JOINTS = ["waist_yaw", "waist_pitch", "waist_roll", "r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw",
@@ -46,14 +57,15 @@ BUSES = ["TORSO", "R_SHOULDER", "R_FOREARM", "L_SHOULDER", "L_FOREARM"]
 
 def guest_script(d: pathlib.Path) -> str:
     lines = [f"cd {ROOT}"]
-    for i, t in enumerate(TARGETS):
-        ifs = ",".join(f"vcan{5 * i + b}" for b in range(5))
-        lines.append(f"EXEMPLAR_CAN_IF={ifs} {sys.executable} -m exemplar.run {ROOT}/data/demonstration.json "
-                     f"{ROOT}/data/targets/{t}.json --transport can --no-plots --lockstep-timeout-s 10 "
-                     f"--out {d}/{t} > {d}/{t}.out 2>&1 &")
-        lines.append(f"p{i}=$!")
-    for i, t in enumerate(TARGETS):
-        lines.append(f"wait $p{i}; echo $? > {d}/{t}.rc")
+    for names, target, extra in ((TARGETS, None, []), (REPEATS, "box-example", REPEAT_ARGS)):
+        for i, t in enumerate(names):
+            ifs = ",".join(f"vcan{5 * i + b}" for b in range(5))
+            lines.append(f"EXEMPLAR_CAN_IF={ifs} {sys.executable} -m exemplar.run {ROOT}/data/demonstration.json "
+                         f"{ROOT}/data/targets/{target or t}.json --transport can --no-plots --lockstep-timeout-s 10 "
+                         f"{' '.join(extra)} --out {d}/{t} > {d}/{t}.out 2>&1 &")
+            lines.append(f"p{i}=$!")
+        for i, t in enumerate(names):
+            lines.append(f"wait $p{i}; echo $? > {d}/{t}.rc")
     return "\n".join(lines) + "\n"
 
 
@@ -161,3 +173,22 @@ def test_servo_frames_drive_torque_and_every_drive_answers(out, target):
     assert any(" UPLOAD_ACK " in ln and "status=COMPLETE" in ln for ln in lines)
     assert sum(" FW_COMMAND " in ln for ln in lines) >= 3
     assert any(" FW_STATUS " in ln and "state=DONE" in ln for ln in lines)
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_the_run_records_its_clock_grants(out, target):
+    r = result(out, target)["reproducibility"]
+    assert r["clocked"] and r["truth_log"] == "run.lcm" and len(r["truth_sha256"]) == 64
+    assert len(r["clock_grants_ms"]) >= 5  # perceiving, ARM, START, the plan's end, the settling
+
+
+def test_the_same_can_run_twice_at_once_gives_the_same_truth(out):
+    a, b = (result(out, t) for t in REPEATS)
+    ra, rb = a["reproducibility"], b["reproducibility"]
+    assert ra["clocked"] and len(ra["clock_grants_ms"]) >= 3, (out / "repeat-a.out").read_text()[-2000:]
+    assert a["final_state"] == "FAULT" and a["checks"]["firmware faults"]["value"] > 0  # the drive error, before START
+    truth_a, truth_b = ((out / t / "run.lcm").read_bytes() for t in REPEATS)
+    assert len(truth_a) > 100_000 and truth_a == truth_b, "the two runs' truth logs differ"
+    assert ra == rb and a["checks"] == b["checks"]
+    print(f"\nthe short CAN run twice at once: truth {len(truth_a)} bytes, sha256 {ra['truth_sha256'][:16]} both; "
+          f"clock grants (ms) {ra['clock_grants_ms']}; wall {a['can']['phases_wall_s']} / {b['can']['phases_wall_s']}")

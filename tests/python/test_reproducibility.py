@@ -64,3 +64,20 @@ def test_a_real_time_run_is_not_replayed(repo_root, tmp_path):
     (out / "truth.lcm").write_bytes(b"")
     r = subprocess.run([sys.executable, "-m", "exemplar.run.replay", str(out)], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "real time" in r.stderr
+
+
+def test_a_can_run_is_replayed_only_where_its_buses_are_and_only_if_clocked(tmp_path):
+    """A CAN run replays inside tests/vcan/run.sh; elsewhere, and for a run whose host acted at
+    wall-clock moments (no clock grants), the replay says why it cannot (exit 2)."""
+    import os
+
+    out = tmp_path / "can"
+    out.mkdir()
+    (out / "inputs.json").write_text(json.dumps({"argv": ["d.json", "t.json", "--transport", "can"]}))
+    (out / "run.lcm").write_bytes(b"")
+    env = {**os.environ, "EXEMPLAR_CAN_IF": ",".join(f"nocan{i}" for i in range(5))}
+    for clocked, said in ((True, "not found: run inside `tests/vcan/run.sh"), (False, "without clock grants")):
+        (out / "result.json").write_text(json.dumps({"reproducibility": {"clocked": clocked, "truth_log": "run.lcm"}}))
+        r = subprocess.run([sys.executable, "-m", "exemplar.run.replay", str(out)], capture_output=True, text=True,
+                           timeout=60, env=env)
+        assert r.returncode == 2 and said in r.stderr, r.stderr

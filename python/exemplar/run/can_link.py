@@ -10,9 +10,16 @@ QEMU VM). The parts:
 
 - `candump -L` of all five buses into OUT/candump.log; exemplar-fw --transport can
   --lockstep; this process as the host on the torso bus (python-can + the DBC):
-  FW_STATUS in, FW_COMMAND out; exemplar-sim --transport can --lockstep --brakes
-  plays the 17 drives and the vision node; its truth goes to OUT/run.lcm
-  (--log-truth, LCM memq: the truth is the test oracle, not a robot's bus);
+  FW_STATUS in, FW_COMMAND out; exemplar-sim --transport can --lockstep --clock-grants
+  --brakes plays the 17 drives and the vision node; its truth goes to OUT/run.lcm
+  (--log-truth: the truth is the test oracle, not a robot's bus);
+- the simulator's control channel on LCM, not CAN (the buses carry only what a robot's
+  would): an LCM URL of the run's own (exemplar.procs.isolation, url: a multicast port
+  of its own, ttl=0, on the VM's or namespace's loopback) where the host grants the
+  simulated clock (sim_clock_t) and hears the simulator hold (sim_status_t STATE_HELD)
+  and its final sim_timing_t, as over LCM (exemplar.run.link.SimControl). So the host
+  perceives, uploads, ARMs and STARTs at stated simulated times and the run reproduces
+  whatever the machine's load (result.json "reproducibility", exemplar.run.replay);
 - the box measured from the vision node's BOX_STATE frames (as a real host on the
   torso bus would), the plan uploaded by the block transfer of exemplar.canbus.upload;
 - judged by exemplar.run.judge from the truth and the FW_STATUS frames (the
@@ -24,13 +31,17 @@ QEMU VM). The parts:
 
 Waits are on progress, not on wall time: a part "did not answer" (exit 3) when the
 firmware's cycle count stops moving for --timeout-s seconds or a process exits; under TCG
-a simulated second takes ~12 s of wall time.
+a simulated second takes ~12 s of wall time. A hold ends for the host when the simulator
+says STATE_HELD and a FW_STATUS of the held step has come on the torso bus: the frames
+the simulator sent before it held (BOX_STATE) came before that status in the host's one
+socket, so the host has every box sample up to the hold, however late the frames were.
 """
 from __future__ import annotations
 
 import json
 import os
 import pathlib
+import select
 import shutil
 import subprocess
 import sys
@@ -41,7 +52,7 @@ import types
 from exemplar.formats.fw_codes import Cmd, State
 from exemplar.paths import BIN
 from exemplar.procs.process import stop_process, wait_quiet
-from exemplar.run.link import CONTACT_RAMP_S, Link, NoAnswer, Refused, RunError, log
+from exemplar.run.link import CONTACT_RAMP_S, SIM_CONTROL_CHANNELS, Link, NoAnswer, Refused, RunError, SimControl, log
 
 CAN_IF_DEFAULT = "vcan0,vcan1,vcan2,vcan3,vcan4"
 PERIOD_S = 1e-3  # exemplar-fw's default --rate-hz 1000: lockstep step k is at k ms of simulated time
@@ -62,9 +73,10 @@ def refused(name, status):
 
 class CanHost:
     """The host on the torso bus: FW_STATUS (as objects shaped like fw_status_t, with the
-    simulated utime of their step), FW_COMMAND, BOX_STATE samples, the plan upload."""
+    simulated utime of their step), FW_COMMAND, BOX_STATE samples, the plan upload; and the
+    simulator's control channel `lc` (an lcm.LCM, or None), pumped with the bus."""
 
-    def __init__(self, torso: str, stall_s: float, procs: dict):
+    def __init__(self, torso: str, stall_s: float, procs: dict, lc=None):
         import can
         import cantools
 
@@ -87,6 +99,7 @@ class CanHost:
         self.seq = 0
         self.stall_s = stall_s
         self.procs = procs  # name -> (Popen, log path): a process that exits is a part that stopped answering
+        self.lc = lc
         self._progress = (time.monotonic(), -1)
 
     @property
@@ -108,23 +121,32 @@ class CanHost:
         if d["cycles"] != self._progress[1]:
             self._progress = (s.t_wall, d["cycles"])
 
+    def _on_frame(self, m):
+        if m.arbitration_id == self.st.frame_id:
+            self._on_status(m.data)
+        elif m.arbitration_id == self.box.frame_id:
+            self.box_frames += 1
+            b = self.box.decode(m.data, decode_choices=False)
+            if b["valid"]:
+                self.box_samples.append(types.SimpleNamespace(
+                    valid=True, theta=b["theta"], capture_age=b["capture_age"],
+                    position=[b["position_x"], b["position_y"], b["position_z"]],
+                    quaternion=[b["quat_w"], b["quat_x"], b["quat_y"], b["quat_z"]]))
+
     def pump(self, timeout=0.0):
+        """Takes in the torso bus's frames and the control channel's messages for `timeout` s."""
         end = time.monotonic() + timeout
+        fds = [self.bus.fileno()] + ([self.lc.fileno()] if self.lc is not None else [])
         while True:
-            m = self.bus.recv(timeout=max(0.0, end - time.monotonic()))
-            if m is None:
-                return
-            if m.arbitration_id == self.st.frame_id:
-                self._on_status(m.data)
-            elif m.arbitration_id == self.box.frame_id:
-                self.box_frames += 1
-                b = self.box.decode(m.data, decode_choices=False)
-                if b["valid"]:
-                    self.box_samples.append(types.SimpleNamespace(
-                        valid=True, theta=b["theta"], capture_age=b["capture_age"],
-                        position=[b["position_x"], b["position_y"], b["position_z"]],
-                        quaternion=[b["quat_w"], b["quat_x"], b["quat_y"], b["quat_z"]]))
-            if time.monotonic() >= end:
+            ready, _, _ = select.select(fds, [], [], max(0.0, end - time.monotonic()))
+            if self.lc is not None and self.lc.fileno() in ready:
+                self.lc.handle_timeout(0)
+            if self.bus.fileno() in ready:
+                m = self.bus.recv(timeout=0)
+                while m is not None:
+                    self._on_frame(m)
+                    m = self.bus.recv(timeout=0)
+            if not ready or time.monotonic() >= end:
                 return
 
     def check_alive(self, what):
@@ -221,10 +243,15 @@ class CanLink(Link):
         self.upload_stats = None
         self.rcs, self.cpu = {}, {}
         self.steps0 = self.steps1 = None
+        self.iso = None
+        self.clocked = True  # lockstep only, with clock grants (the simulator's control channel)
 
     def check(self) -> None:
         if self.args.realtime:
             raise RunError(2, "--transport can runs in lockstep only (under TCG the simulator makes ~80 steps/s)")
+        if getattr(self.args, "isolation", "auto") == "netns":
+            raise RunError(2, "--transport can: --isolation netns cannot be had, the CAN buses are in this "
+                              "network namespace; the simulator's clock channel takes url isolation (auto, url)")
         if len(self.ifaces) != 5:
             raise RunError(2, f"EXEMPLAR_CAN_IF must name the five buses in order, got {self.ifaces}")
         missing = [i for i in self.ifaces if not pathlib.Path("/sys/class/net", i).exists()]
@@ -241,6 +268,7 @@ class CanLink(Link):
         # of CPU per frame writing there (as much CPU as the simulator) against ~1 us on tmpfs
         self.scratch = pathlib.Path(tempfile.mkdtemp(prefix="exemplar-run-can-"))
         truth_log, dump_log = self.scratch / "run.lcm", self.scratch / "candump.log"
+        self.truth_path = out / "run.lcm"  # once stop() has moved it there (result.json "reproducibility")
         for f in ("run.lcm", "candump.log"):
             (out / f).unlink(missing_ok=True)
         self.dump_f = open(dump_log, "w")
@@ -258,7 +286,8 @@ class CanLink(Link):
                    "--lockstep-timeout-s", str(args.lockstep_timeout_s), "--can-step-timeout-s", str(args.lockstep_timeout_s),
                    "--approach-s", str(args.approach_s)]
         self.procs["exemplar-fw"] = (subprocess.Popen(fw_args, stdout=fw_log, stderr=subprocess.STDOUT), out / "fw.log")
-        self.host = host = CanHost(ifaces[0], float(args.timeout_s), self.procs)
+        lc = self._control_channel()
+        self.host = host = CanHost(ifaces[0], float(args.timeout_s), self.procs, lc)
         self.box_samples = host.box_samples
         host.wait_status(lambda s: True, "the firmware's first FW_STATUS", timeout=args.timeout_s)
         self.mark("firmware_up")
@@ -267,7 +296,7 @@ class CanLink(Link):
         wait_s = str(args.lockstep_timeout_s)
         sim_args = [str(BIN / "exemplar-sim"), "--transport", "can", "--can-if", can_if, "--lockstep", "--brakes",
                     "--plan", str(first_posture), "--target", str(args.target), "--scene", str(args.scene),
-                    "--lcm-url", "memq://", "--log-truth", str(truth_log),
+                    "--clock-grants", "--lcm-url", self.iso.url, "--log-truth", str(truth_log),
                     "--command-timeout-s", wait_s, "--can-bus-grace-s", wait_s]
         if args.scenario:
             sim_args += ["--scenario", str(args.scenario)]
@@ -277,6 +306,28 @@ class CanLink(Link):
                          timeout=args.timeout_s * 3)
         self.steps0 = (host.status.t_wall, host.status.cycles)
         self.mark("simulator_up")
+
+    def _control_channel(self):
+        """The simulator's control channel: LCM on a URL and multicast port of this run's own
+        (two CAN runs share a VM's loopback), only its channels let through to this process."""
+        from exemplar.procs.isolation import IsolationError, isolate
+        from exemplar.procs.lcm_filter import only_channels
+
+        try:
+            self.iso = isolate("url")
+        except IsolationError as e:
+            raise RunError(2, f"the simulator's clock channel: {e}")
+        log(f"the simulator's control channel (clock grants): {self.iso.describe()}")
+        lc = self.iso.lcm()
+        self.sim_control = SimControl(lc)
+        only_channels(lc, self.iso.url, SIM_CONTROL_CHANNELS)
+        return lc
+
+    def held(self, until_us: int) -> bool:
+        # and a FW_STATUS of the held step (cycles = step + 1): everything the simulator sent on
+        # the torso bus before holding is in this process's socket ahead of it (module doc)
+        s = self.host.status
+        return super().held(until_us) and s is not None and s.cycles >= until_us // 1000 + 1
 
     def mark(self, phase: str) -> None:
         super().mark(phase)
@@ -292,7 +343,10 @@ class CanLink(Link):
             if name in procs:
                 self.rcs[name] = stop_process(procs[name][0], 10.0)
         if self.host is not None:
+            end = time.monotonic() + 1.0  # the simulator's sim_timing_t, published as it exits
             self.host.pump(0.1)
+            while self.sim_control is not None and self.sim_control.timing is None and time.monotonic() < end:
+                self.host.pump(0.05)
             self.host.close()
         if "candump" in procs:
             self.dump_f.flush()
@@ -305,6 +359,8 @@ class CanLink(Link):
                 if f.exists():
                     shutil.move(str(f), str(out / f.name))
             shutil.rmtree(self.scratch, ignore_errors=True)
+        if self.iso is not None:
+            self.iso.close()
 
     # -- the firmware's status ----------------------------------------------------
     @property
@@ -345,7 +401,7 @@ class CanLink(Link):
         from exemplar.run.judge import read_log
 
         truth, _, timing = read_log(self.out / "run.lcm")
-        return truth, self.host.statuses, timing
+        return truth, self.host.statuses, (self.sim_control.timing if self.sim_control else None) or timing
 
     def report(self, out, run: dict) -> None:
         statuses, upload, ifaces = self.host.statuses, self.upload_stats, self.ifaces

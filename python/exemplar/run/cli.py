@@ -53,9 +53,10 @@ def parser() -> argparse.ArgumentParser:
                     help="the firmware's link to the drives, vision and host: LCM, or SocketCAN (vcan0..4; "
                          "run it inside tests/vcan/run.sh where the kernel has no CAN)")
     ap.add_argument("--isolation", choices=("auto", "netns", "url"), default="auto",
-                    help="how this run's LCM traffic is kept from other runs' (LCM only): netns, a private network "
+                    help="how this run's LCM traffic is kept from other runs': netns, a private network "
                          "namespace (needs root); url, an LCM URL and multicast port of its own, ttl=0 (any user); "
-                         "auto, netns where available, else url (docs/isolation.md)")
+                         "auto, netns where available, else url (docs/isolation.md). --transport can: url (the "
+                         "simulator's clock channel; the CAN buses are in this namespace)")
     ap.add_argument("--record", choices=("all", "truth"), default="all",
                     help="LCM only: all, lcm-logger records every channel into OUT/run.lcm (replay with lcm-logplayer); "
                          "truth, the simulator writes only its sim_truth_t there and this process keeps the firmware's "

@@ -12,16 +12,11 @@ Outputs: OUT/run.lcm, OUT/sim.log (the simulator's stderr), OUT/exemplar-fw-*.lo
 from __future__ import annotations
 
 import os
-import time
 import subprocess
 
 from exemplar.paths import BIN
 from exemplar.procs.process import stop_processes, wait_quiet
-from exemplar.run.link import Link, Refused, RunError, log, realtime_cpu
-
-CH_SIM_TIMING = "EXEMPLAR_SIM_TIMING"
-CH_SIM_STATUS = "EXEMPLAR_SIM_STATUS"
-CH_SIM_CLOCK = "EXEMPLAR_SIM_CLOCK"
+from exemplar.run.link import SIM_CONTROL_CHANNELS, Link, Refused, RunError, SimControl, log, realtime_cpu
 
 # COST_BREAKDOWN (issue 12 item 7), shipped demonstration onto box-30x52, lockstep; CPU s of
 # each process of one trial (`python -m exemplar.run DEMO TARGET --no-plots`, utime+stime from
@@ -44,7 +39,7 @@ CH_SIM_CLOCK = "EXEMPLAR_SIM_CLOCK"
 # CPU s for 6000-7000 steps, of which the limp steps while the host perceives and plans,
 # and the 1.2 s of settling), the host's Python (0.4 s of imports, reading the log, judging)
 # and the planner (two plans).
-HOST_CHANNELS = ("EXEMPLAR_FW_STATUS", "EXEMPLAR_PLAN_ACK", "EXEMPLAR_BOX_STATE", CH_SIM_TIMING, CH_SIM_STATUS)
+HOST_CHANNELS = ("EXEMPLAR_FW_STATUS", "EXEMPLAR_PLAN_ACK", "EXEMPLAR_BOX_STATE") + SIM_CONTROL_CHANNELS
 
 
 class LcmLink(Link):
@@ -58,11 +53,8 @@ class LcmLink(Link):
         super().__init__(args, out, wall0)
         self.isolation_kind = None
         self.ns = self.fw = self.fw_link = self.observer = self.logger = self.sim = None
-        self.sim_timing = None
-        self.sim_held_us = -1  # simulated us at which the simulator last said it holds
         self.clocked = not args.realtime
         self.rt_cpu = None  # real time: the CPU the firmware and the simulator share (check())
-        self.grants: list[int] = []  # every clock grant sent, simulated us (result.json)
 
     # -- the parts ----------------------------------------------------------------
     def check(self) -> None:
@@ -108,8 +100,7 @@ class LcmLink(Link):
         with ns.entered():
             self.fw_link = FirmwareLink(lc)
             self.observer = BoxObserver(lc)
-            lc.subscribe(CH_SIM_TIMING, self._on_sim_timing)
-            lc.subscribe(CH_SIM_STATUS, self._on_sim_status)
+            self.sim_control = SimControl(lc)
         self.lc = lc
         if os.environ.get("EXEMPLAR_HOST_FILTER", "1") != "0":
             # COST_BREAKDOWN (above): the host hears only what it waits for.
@@ -134,32 +125,6 @@ class LcmLink(Link):
         self.fw_link.wait_status(lambda s: s.joint_state_step >= 0, timeout=5,
                                  what="the first joint state reaching the firmware")
 
-    def _on_sim_status(self, channel, data):
-        from exemplar_lcm.exemplar import sim_status_t
-
-        s = sim_status_t.decode(data)
-        if s.state == sim_status_t.STATE_HELD:
-            self.sim_held_us = max(self.sim_held_us, s.sim_utime)
-
-    def clock(self, until_s: float, what: str) -> None:
-        from exemplar_lcm.exemplar import sim_clock_t
-
-        if not self.clocked:
-            return
-        until_us = int(round(until_s * 1e3)) * 1000  # whole steps of 1 ms
-        m = sim_clock_t()
-        m.utime, m.run_until_utime = int(time.time() * 1e6), until_us
-        self.grants.append(until_us)
-        self.lc.publish(CH_SIM_CLOCK, m.encode())
-        # The simulator steps as fast as the firmware answers; wall time is only the patience.
-        timeout = self.args.timeout_s + 20.0 * max(0.0, until_s - self.sim_held_us * 1e-6)
-        self.fw_link.wait(lambda: self.sim_held_us >= until_us, timeout, what)
-
-    def _on_sim_timing(self, channel, data):
-        from exemplar_lcm.exemplar import sim_timing_t
-
-        self.sim_timing = sim_timing_t.decode(data)
-
     def stop(self) -> None:
         # The simulator, then the firmware (before its lockstep timeout lets it step on its
         # own and fault on stale joint states), then the logger once its file stops growing:
@@ -175,7 +140,7 @@ class LcmLink(Link):
             stop_processes([self.logger])
         if self.sim is not None and self.fw_link is not None:
             try:
-                self.fw_link.wait(lambda: self.sim_timing, 1.0, "the simulator's sim_timing_t")
+                self.fw_link.wait(lambda: self.sim_control.timing, 1.0, "the simulator's sim_timing_t")
             except TimeoutError:
                 pass  # killed, or too old to publish it: the result has no timing["sim"]
         if self.ns is not None:
@@ -222,4 +187,4 @@ class LcmLink(Link):
             truth, _, _ = read_log(self.truth_path)
         if getattr(self, "record_truth_only", False):
             statuses = list(self.fw_link.history)
-        return truth, statuses, self.sim_timing or logged_timing
+        return truth, statuses, (self.sim_control.timing if self.sim_control else None) or logged_timing

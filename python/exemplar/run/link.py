@@ -24,6 +24,13 @@ import time
 
 CONTACT_RAMP_S = 0.3  # exemplar-fw's default --contact-ramp-s: ARMED's guarded close, after the approach
 
+# The simulator's control channel (LCM, whatever carries the firmware's traffic): the host's
+# clock grants out, the simulator's status (STATE_HELD) and its final count of the run in.
+CH_SIM_TIMING = "EXEMPLAR_SIM_TIMING"
+CH_SIM_STATUS = "EXEMPLAR_SIM_STATUS"
+CH_SIM_CLOCK = "EXEMPLAR_SIM_CLOCK"
+SIM_CONTROL_CHANNELS = (CH_SIM_TIMING, CH_SIM_STATUS)  # what the host hears of it
+
 
 def log(msg: str) -> None:
     print(f"[{time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
@@ -74,6 +81,44 @@ def realtime_cpu(choice: str) -> int | None:
     return cpu
 
 
+class SimControl:
+    """The simulator's control channel, an lcm.LCM the caller pumps: clock grants out (sim_clock_t
+    on EXEMPLAR_SIM_CLOCK, to exemplar-sim --clock-grants), where the simulator holds (sim_status_t
+    STATE_HELD) and its sim_timing_t, published as it exits, in. Over LCM it shares the run's URL;
+    over CAN it is the only LCM of the run (the buses carry only what a robot's would)."""
+
+    def __init__(self, lc):
+        self.lc = lc
+        self.held_us = -1   # simulated us at which the simulator last said it holds
+        self.timing = None  # its sim_timing_t, once it has stopped
+        self.grants: list[int] = []  # every clock grant sent, simulated us (result.json)
+        lc.subscribe(CH_SIM_STATUS, self._on_status)
+        lc.subscribe(CH_SIM_TIMING, self._on_timing)
+
+    def _on_status(self, channel, data):
+        from exemplar_lcm.exemplar import sim_status_t
+
+        s = sim_status_t.decode(data)
+        if s.state == sim_status_t.STATE_HELD:
+            self.held_us = max(self.held_us, s.sim_utime)
+
+    def _on_timing(self, channel, data):
+        from exemplar_lcm.exemplar import sim_timing_t
+
+        self.timing = sim_timing_t.decode(data)
+
+    def grant(self, until_s: float) -> int:
+        """Lets the simulator step to until_s (whole 1 ms steps); returns that time in us."""
+        from exemplar_lcm.exemplar import sim_clock_t
+
+        until_us = int(round(until_s * 1e3)) * 1000
+        m = sim_clock_t()
+        m.utime, m.run_until_utime = int(time.time() * 1e6), until_us
+        self.grants.append(until_us)
+        self.lc.publish(CH_SIM_CLOCK, m.encode())
+        return until_us
+
+
 class Link(abc.ABC):
     """The firmware and the simulator as the sequence sees them."""
 
@@ -89,6 +134,7 @@ class Link(abc.ABC):
         self.wall0 = time.monotonic() if wall0 is None else wall0
         self.phases: dict[str, float] = {}
         self.box_samples: list = []
+        self.sim_control: SimControl | None = None  # set by start() where the simulator takes clock grants
 
     # -- the sequence's milestones (wall s since the run began) ---------------------
     def mark(self, phase: str) -> None:
@@ -148,6 +194,23 @@ class Link(abc.ABC):
     def clock(self, until_s: float, what: str) -> None:
         """Lets the simulator step to `until_s` s of simulated time and returns once it holds
         there (TimeoutError naming `what` if it does not). Without clock grants: nothing."""
+        if not self.clocked:
+            return
+        ctl = self.sim_control
+        until_us = ctl.grant(until_s)
+        # The simulator steps as fast as the firmware answers; wall time is only the patience.
+        timeout = self.args.timeout_s + 20.0 * max(0.0, until_s - ctl.held_us * 1e-6)
+        self.wait(lambda: self.held(until_us), what, timeout)
+
+    def held(self, until_us: int) -> bool:
+        """The simulator holds at until_us and this process has everything it sent before (LCM:
+        one socket in order, so its STATE_HELD says so)."""
+        return self.sim_control.held_us >= until_us
+
+    @property
+    def grants(self) -> list[int]:
+        """The clock grants sent (simulated us), for result.json's "reproducibility"."""
+        return self.sim_control.grants if self.sim_control is not None else []
 
     def wait_approach(self, armed) -> None:
         """After ARM (`armed`: the status answering it): wait until START may be accepted, if this

@@ -7,12 +7,16 @@ and the simulated times at which the host acted (the clock grants, result.json "
 The replay takes the recorded plans instead of planning again (so a changed planner does not hide
 or cause a difference), starts the firmware and the simulator afresh, and compares:
 
-- the simulator's truth log, byte for byte (RUN/truth.lcm: every physics step, in simulated time);
+- the simulator's truth log, byte for byte (RUN/truth.lcm, over CAN RUN/run.lcm: result.json
+  "reproducibility" names it; every physics step, in simulated time);
 - the clock grants (where the host acted);
 - the verdict and every check's value.
 
-Exit 0 when all are identical, 1 when any differs (each difference is printed), 2 when RUN cannot be
-replayed (a real-time run: its physics follows the wall clock, so it reproduces only statistically).
+A CAN run (--transport can) replays where it ran: inside tests/vcan/run.sh, with the same
+EXEMPLAR_CAN_IF buses. Exit 0 when all are identical, 1 when any differs (each difference is
+printed), 2 when RUN cannot be replayed: a real-time run (its physics follows the wall clock, so it
+reproduces only statistically), a run without clock grants (the host acted at wall-clock moments),
+or a run whose link cannot start here (a CAN run outside its buses).
 """
 from __future__ import annotations
 
@@ -24,6 +28,7 @@ import sys
 
 from exemplar.formats.plan_table import read_plan
 from exemplar.run import planning
+from exemplar.run.link import RunError
 
 
 class RecordedPlanner:
@@ -92,7 +97,8 @@ def main(argv=None) -> int:
     try:
         recorded = json.loads((run / "inputs.json").read_text())
         result = json.loads((run / "result.json").read_text())
-        truth = (run / "truth.lcm").read_bytes()
+        truth_name = result.get("reproducibility", {}).get("truth_log") or "truth.lcm"
+        truth = (run / truth_name).read_bytes()
     except (OSError, ValueError) as e:
         print(f"exemplar replay: {run} is not a finished run that can be replayed: {e}", file=sys.stderr)
         return 2
@@ -102,10 +108,20 @@ def main(argv=None) -> int:
         print(f"exemplar replay: {run} ran in real time: its physics followed the wall clock, so it does not "
               f"reproduce step for step (lockstep runs do)", file=sys.stderr)
         return 2
-    rc = sequence.exit_status(args, cli.make_link(args, out), planner=RecordedPlanner(run))
+    if result.get("reproducibility", {}).get("clocked") is False:
+        print(f"exemplar replay: {run} ran without clock grants: the host acted at wall-clock moments, so it does "
+              f"not reproduce step for step", file=sys.stderr)
+        return 2
+    link = cli.make_link(args, out)
+    try:
+        link.check()
+    except RunError as e:
+        print(f"exemplar replay: {run} cannot be replayed here: {e}", file=sys.stderr)
+        return 2
+    rc = sequence.exit_status(args, link, planner=RecordedPlanner(run))
     try:
         again = json.loads((out / "result.json").read_text())
-        truth_again = (out / "truth.lcm").read_bytes()
+        truth_again = (out / truth_name).read_bytes()
     except (OSError, ValueError) as e:
         print(f"exemplar replay: the replay in {out} did not finish (exit {rc}): {e}", file=sys.stderr)
         return 1
