@@ -5,7 +5,11 @@
  * joint states stop for --lockstep-timeout-s while the loop drives the robot,
  * it steps on its own timer at the nominal period with no new joint state, so
  * the stale-state fault latches within 3 cycles and safe-mode commands keep
- * going out. */
+ * going out. The wait counts from the later of the last joint state and the
+ * moment the loop began to drive: a simulator held by the host's clock (the
+ * host planning and uploading for longer than the timeout, then ARM) has not
+ * stopped while the loop drives, and stepping on at ARM would make the run
+ * depend on how long the host took. */
 #include <poll.h>
 #include <stdio.h>
 
@@ -19,8 +23,8 @@ int run_lockstep(app_t *a, double rate_hz, double timeout_s)
     const int64_t period = a->period_ns;
     const int64_t timeout_ns = (int64_t)(timeout_s * 1e9);
     struct pollfd p;
-    int64_t next_timer_step = 0;
-    int starving = 0;
+    int64_t next_timer_step = 0, driving_since_ns = 0;
+    int starving = 0, was_driving = 0;
     (void)rate_hz;
     p.fd = a->tx.fileno(a->tx.ctx);
     p.events = POLLIN;
@@ -34,7 +38,10 @@ int run_lockstep(app_t *a, double rate_hz, double timeout_s)
         now = clock_mono_ns();
         if (now - a->last_status_ns >= STATUS_PERIOD_NS) app_publish_status(a);
         fw_get_snapshot(&a->fw, &s);
-        if (s.driving && a->last_joint_rx_ns > 0 && now - a->last_joint_rx_ns >= timeout_ns) {
+        if (s.driving && !was_driving) driving_since_ns = now;
+        was_driving = s.driving;
+        if (s.driving && a->last_joint_rx_ns > 0 &&
+            now - (a->last_joint_rx_ns > driving_since_ns ? a->last_joint_rx_ns : driving_since_ns) >= timeout_ns) {
             if (!starving) {
                 starving = 1;
                 next_timer_step = now;
