@@ -27,3 +27,9 @@ add_subdirectory(tests/common)
 add_subdirectory(tests/robot)
 add_subdirectory(tests/planner)
 add_subdirectory(sim)
+# libFuzzer harnesses (fuzz/README.md): clang only, in a build folder of their
+# own (`make fuzz` configures build-fuzz/ with CC=clang CXX=clang++).
+option(EXEMPLAR_FUZZ "Build the libFuzzer harnesses of fuzz/ (clang)" OFF)
+if(EXEMPLAR_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -8,7 +8,7 @@ OUT   ?= out/demo
 # make demo DEMO=data/strategies: the closed loop plans from a library (default: the shipped demonstration)
 DEMO  ?=
 
-.PHONY: all bootstrap configure build test test-all demo bench clean
+.PHONY: all bootstrap configure build test test-all demo bench fuzz fuzz-replay clean
 
 all: build
 
@@ -31,6 +31,15 @@ test-all: build
 	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 	@$(PY) -m pytest -q
 
+# libFuzzer harnesses (fuzz/README.md), clang, in build-fuzz/: `make fuzz` runs
+# each for FUZZ_RUNS executions or FUZZ_SECONDS (default 60 s); `make
+# fuzz-replay` runs every committed input once, then fuzzes each 20 s (CI).
+fuzz: bootstrap
+	@fuzz/run.sh $(if $(FUZZ_RUNS),--runs $(FUZZ_RUNS)) $(if $(FUZZ_SECONDS),--seconds $(FUZZ_SECONDS))
+
+fuzz-replay: bootstrap
+	@fuzz/run.sh --replay --seconds $(or $(FUZZ_SECONDS),20)
+
 demo: build
 	@tools/demo.sh $(OUT) $(DEMO)
 
@@ -47,4 +56,4 @@ bench: build
 	@$(PY) -m exemplar.run.bench --can
 
 clean:
-	rm -rf $(BUILD) out
+	rm -rf $(BUILD) build-fuzz out

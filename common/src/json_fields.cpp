@@ -13,12 +13,18 @@ namespace exemplar {
 Json read_json_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, "cannot open file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_json_text(text.str(), path);
+}
+
+Json parse_json_text(const std::string& text, const std::string& where) {
   try {
-    return Json::parse(in);
+    return Json::parse(text);
   } catch (const Json::parse_error& e) {
     std::string what = e.what();
     const auto pos = what.find("parse error");
-    throw InputError(path, "not valid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
+    throw InputError(where, "not valid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
   }
 }
 

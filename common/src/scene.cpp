@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 namespace exemplar {
 namespace {
@@ -45,9 +46,15 @@ Eigen::Vector3d vec3(const json& j, const char* key, bool unit) {
 Scene Scene::load(const std::string& path) {
   std::ifstream in(path);
   if (!in) bad("cannot read '" + path + "'");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse(text.str(), path);
+}
+
+Scene Scene::parse(const std::string& text, const std::string& path) {
   json j;
   try {
-    j = json::parse(in);
+    j = json::parse(text);
   } catch (const json::exception& e) {
     bad("'" + path + "' is not valid JSON: " + e.what());
   }

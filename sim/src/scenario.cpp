@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 namespace exemplar::sim {
@@ -118,9 +119,15 @@ Scenario load_scenario(const std::string& path) {
   const std::string where = "scenario '" + path + "'";
   std::ifstream in(path);
   if (!in) throw std::runtime_error(where + ": cannot read the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scenario_text(text.str(), where);
+}
+
+Scenario parse_scenario_text(const std::string& text, const std::string& where) {
   json doc;
   try {
-    doc = json::parse(in);
+    doc = json::parse(text);
   } catch (const json::exception& e) {
     throw std::runtime_error(where + ": not valid JSON: " + e.what());
   }

@@ -63,6 +63,8 @@ struct Scenario {
 
 // Throws std::runtime_error "scenario 'PATH': FIELD: what" on bad input.
 Scenario load_scenario(const std::string& path);
+// The file's text, already read: `where` is "scenario 'PATH'".
+Scenario parse_scenario_text(const std::string& text, const std::string& where);
 Scenario parse_scenario(const nlohmann::json& doc, const std::string& where = "scenario");
 
 }  // namespace exemplar::sim

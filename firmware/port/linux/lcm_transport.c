@@ -1,5 +1,8 @@
 /* LCM <-> core structs. Every array the firmware decodes is fixed-size; a
- * num_joints outside 0..24 is counted as an rx error and dropped. */
+ * num_joints outside 0..24 is counted as an rx error and dropped, and so is a
+ * time (utime, capture_utime) beyond +-2^50 us (35 years): the app turns them
+ * into ns (x 1000) and latencies (utime - capture_utime), which overflowed
+ * int64 for times near its range (found by fuzz/fw_lcm.c). */
 #include "lcm_transport.h"
 
 #include <lcm/lcm.h>
@@ -21,12 +24,16 @@
 static lcm_t *g_lcm;
 static app_t *g_app;
 
+#define MAX_ABS_UTIME_US ((int64_t)1 << 50)
+
+static int time_ok(int64_t us) { return us >= -MAX_ABS_UTIME_US && us <= MAX_ABS_UTIME_US; }
+
 static void on_joint_state(const lcm_recv_buf_t *rb, const char *ch, const exemplar_joint_state_t *m, void *u)
 {
     fw_joint_state_t js;
     int j;
     (void)rb; (void)ch; (void)u;
-    if (m->num_joints < 0 || m->num_joints > FW_MAX_JOINTS) {
+    if (m->num_joints < 0 || m->num_joints > FW_MAX_JOINTS || !time_ok(m->utime)) {
         fw_report_rx_error(&g_app->fw);
         return;
     }
@@ -43,6 +50,10 @@ static void on_joint_state(const lcm_recv_buf_t *rb, const char *ch, const exemp
 static void on_box_state(const lcm_recv_buf_t *rb, const char *ch, const exemplar_box_state_t *m, void *u)
 {
     (void)rb; (void)ch; (void)u;
+    if (!time_ok(m->utime) || !time_ok(m->capture_utime)) {
+        fw_report_rx_error(&g_app->fw);
+        return;
+    }
     app_on_box_state(g_app, m->valid != 0, m->theta, m->utime, m->capture_utime);
 }
 

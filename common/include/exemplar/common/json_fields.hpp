@@ -18,6 +18,8 @@ using Json = nlohmann::json;
 
 // Reads a file as JSON; a missing file or bad syntax throws InputError(path, ...).
 Json read_json_file(const std::string& path);
+// The same for text already read (`where` names it in the error).
+Json parse_json_text(const std::string& text, const std::string& where);
 
 const char* type_name(const Json& j);
 double number(const Json& j, const std::string& path);

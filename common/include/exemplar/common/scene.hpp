@@ -24,6 +24,8 @@ struct Scene {
 
   // Throws InputError("scene", ...) on a missing file, bad JSON or bad values.
   static Scene load(const std::string& path);
+  // The same for the file's text, already read (`path` names it in errors).
+  static Scene parse(const std::string& text, const std::string& path);
 
   // `planar`: a point relative to the pivot in the planar frame (already
   // rotated with the object); `lateral`: offset along `axis`.

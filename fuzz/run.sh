@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer harnesses (build-fuzz/, clang) and runs them: `make fuzz`
+# and `make fuzz-replay` (fuzz/README.md).
+#
+#   fuzz/run.sh [--runs N] [--seconds S] [--replay] [HARNESS...]
+#
+#   (default)   fuzz each harness (all of them, or those named) for --runs N
+#               executions or --seconds S, whichever ends first (neither
+#               given: 60 s), growing its working
+#               corpus build-fuzz/corpus/HARNESS from the committed seeds
+#               fuzz/corpus/HARNESS; crashes go to build-fuzz/artifacts/HARNESS/
+#   --replay    first run every committed input once (fuzz/corpus/HARNESS and
+#               fuzz/regressions/HARNESS), then fuzz each harness for --seconds
+#               (default 20 s): the CI check, time-boxed
+#
+# Prints one line per harness: executions, cov and ft (libFuzzer's edge and
+# feature coverage at the end), exec/s, seconds. Exit 1 if any harness found a
+# crash (its input is in build-fuzz/artifacts/HARNESS/), 2 on bad usage.
+set -euo pipefail
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${FUZZ_BUILD:-$root/build-fuzz}
+all=(fuzz_fw_upload fuzz_fw_commands fuzz_fw_can fuzz_fw_lcm fuzz_sim_can fuzz_sim_lcm fuzz_json)
+runs="" seconds="" replay=0 names=()
+
+usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; }
+while (($#)); do
+  case $1 in
+    --runs) runs=${2:?--runs needs a number}; shift 2 ;;
+    --seconds) seconds=${2:?--seconds needs a number}; shift 2 ;;
+    --replay) replay=1; shift ;;
+    -h|--help) usage; exit 0 ;;
+    -*) echo "fuzz/run.sh: unknown option $1" >&2; usage >&2; exit 2 ;;
+    *) names+=("$1"); shift ;;
+  esac
+done
+((${#names[@]})) || names=("${all[@]}")
+for n in "${names[@]}"; do
+  [[ " ${all[*]} " == *" $n "* ]] || { echo "fuzz/run.sh: no harness '$n' (${all[*]})" >&2; exit 2; }
+done
+if ((replay)) && [[ -z $seconds ]]; then seconds=20; fi
+if [[ -z $runs && -z $seconds ]]; then seconds=60; fi
+
+command -v clang >/dev/null || { echo "fuzz/run.sh: clang is missing (tools/apt-packages.txt: clang, libclang-rt-14-dev)" >&2; exit 1; }
+if [[ ! -f $build/build.ninja ]]; then
+  CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DEXEMPLAR_VENV="$root/.venv" -DEXEMPLAR_FUZZ=ON \
+    ${CCACHE:+-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache} >/dev/null
+fi
+cmake --build "$build" --target fuzz -j "$(nproc)" >/dev/null
+
+status=0
+for n in "${names[@]}"; do
+  bin=$build/fuzz/$n
+  seeds=$root/fuzz/corpus/$n
+  work=$build/corpus/$n
+  art=$build/artifacts/$n
+  log=$build/logs/$n.log
+  mkdir -p "$work" "$art" "$(dirname "$log")"
+  opts=(-max_len=4096 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$art/")
+  if ((replay)); then
+    inputs=("$seeds"/*)
+    [[ -d $root/fuzz/regressions/$n ]] && inputs+=("$root/fuzz/regressions/$n"/*)
+    if ! "$bin" "${opts[@]}" -runs=1 "${inputs[@]}" >"$log.replay" 2>&1; then
+      echo "$n: a committed input fails (log: $log.replay)" >&2
+      status=1
+      continue
+    fi
+  fi
+  limit=()
+  [[ -n $runs ]] && limit+=(-runs="$runs")
+  [[ -n $seconds ]] && limit+=(-max_total_time="$seconds")
+  t0=$(date +%s.%N)
+  if ! "$bin" "${opts[@]}" "${limit[@]}" "$work" "$seeds" >"$log" 2>&1; then
+    echo "$n: CRASH (input in $art/, log: $log)" >&2
+    status=1
+  fi
+  t1=$(date +%s.%N)
+  line=$(grep -E '^#[0-9]+' "$log" | tail -1 || true)
+  execs=$(grep -oP 'stat::number_of_executed_units: *\K[0-9]+' "$log" || echo "?")
+  rate=$(grep -oP 'stat::average_exec_per_sec: *\K[0-9]+' "$log" || echo "?")
+  cov=$(grep -oP 'cov: \K[0-9]+' <<<"$line" || echo "?")
+  ft=$(grep -oP 'ft: \K[0-9]+' <<<"$line" || echo "?")
+  printf '%-17s executions %-10s cov %-5s ft %-6s exec/s %-7s %s s\n' "$n" "$execs" "$cov" "$ft" "$rate" \
+    "$(awk "BEGIN { printf \"%.0f\", $t1 - $t0 }")"
+done
+exit $status
