@@ -290,6 +290,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             FZ_CHECK(fw.cycles == ++cycles);
         }
         check_invariants(&fw);
+#ifdef FZ_TRACE /* -DFZ_TRACE: the states a script goes through */
+        fprintf(stderr, "op %u: state %d, refusal %d, cycles %lld\n", op % 10u, (int)fw.state, fw.last_refusal,
+                (long long)fw.cycles);
+#endif
         FZ_CHECK(fw.rx_errors >= rx && fw.stale_joint_states >= stale_j && fw.stale_box_states >= stale_b);
         rx = fw.rx_errors;
         stale_j = fw.stale_joint_states;

@@ -27,6 +27,12 @@ static void pub_command(void *ctx, int64_t utime_us, int64_t sequence, const fw_
 {
     int j;
     (void)ctx; (void)utime_us; (void)sequence;
+#ifdef FZ_TRACE
+    for (j = 0; j < FW_MAX_JOINTS; ++j)
+        if (!isfinite(c->torque[j]))
+            fprintf(stderr, "mode %d joint %d torque %g state %d q %g qd %g\n", c->mode, j, (double)c->torque[j],
+                    (int)g_app->fw.state, (double)g_app->fw.joint.q[j], (double)g_app->fw.joint.qd[j]);
+#endif
     for (j = 0; j < FW_MAX_JOINTS; ++j) FZ_CHECK(isfinite(c->torque[j]));
     g_published++;
 }

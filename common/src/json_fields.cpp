@@ -21,7 +21,7 @@ Json read_json_file(const std::string& path) {
 Json parse_json_text(const std::string& text, const std::string& where) {
   try {
     return Json::parse(text);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, and out_of_range for a number like 1e999 (found by fuzz/)
     std::string what = e.what();
     const auto pos = what.find("parse error");
     throw InputError(where, "not valid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));

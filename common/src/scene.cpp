@@ -59,7 +59,9 @@ Scene Scene::parse(const std::string& text, const std::string& path) {
     bad("'" + path + "' is not valid JSON: " + e.what());
   }
   if (!j.is_object()) bad("the document must be a JSON object");
-  if (j.value("format", std::string()) != "exemplar-scene") bad("\"format\" must be \"exemplar-scene\"");
+  // (not j.value("format", ""): a format that is not a string threw json's type_error, found by fuzz/)
+  if (!j.contains("format") || !j.at("format").is_string() || j.at("format").get<std::string>() != "exemplar-scene")
+    bad("\"format\" must be \"exemplar-scene\"");
   if (!j.contains("version") || !j.at("version").is_number_integer() || j.at("version").get<int>() != 1)
     bad("\"version\" must be 1");
 

@@ -45,7 +45,9 @@ struct Reader {
 Scenario parse_scenario(const json& doc, const std::string& where) {
   const Reader r{where};
   r.only(doc, "", {"format", "version", "description", "comment", "box", "friction", "vision", "encoders", "push", "contacts", "seed"});
-  if (doc.value("format", std::string()) != "exemplar-sim-scenario") r.bad("format", "must be \"exemplar-sim-scenario\"");
+  // (not doc.value("format", ""): a format that is not a string threw json's type_error, found by fuzz/)
+  if (!doc.contains("format") || !doc["format"].is_string() || doc["format"].get<std::string>() != "exemplar-sim-scenario")
+    r.bad("format", "must be \"exemplar-sim-scenario\"");
   if (!doc.contains("version") || !doc["version"].is_number_integer() || doc["version"].get<int>() != 1)
     r.bad("version", "must be 1");
   Scenario s;

@@ -93,6 +93,21 @@ TEST(Scenario, ErrorsNameTheField) {
 namespace exemplar::sim {
 namespace {
 
+// Found by fuzz/json_readers.cpp: these threw nlohmann's type_error / out_of_range, not the reader's error.
+TEST(Scenario, TextErrorsNameTheFileAndField) {
+  const auto text_error = [](const std::string& text) {
+    try {
+      parse_scenario_text(text, "scenario 'x.json'");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(text_error("{\"format\": 1, \"version\": 1}").rfind("scenario 'x.json': format: ", 0), 0u);
+  EXPECT_EQ(text_error("{\"format\": \"exemplar-sim-scenario\", \"version\": 1, \"seed\": 1e999}")
+                .rfind("scenario 'x.json': not valid JSON", 0), 0u);
+}
+
 TEST(Scenario, ShippedScenariosAllParse) {
   int n = 0;
   for (const char* name : {"nominal", "box-misplaced", "pushed", "poor-vision", "slippery", "heavier-box", "arms-pass-through"}) {

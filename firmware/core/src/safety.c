@@ -43,6 +43,11 @@ void fw_safe_command(const fw_t *fw, int64_t now_ns, fw_outputs_t *out)
             const float q = fw->joint.q[j], qd = fw->joint.qd[j];
             if (fresh && isfinite(q) && isfinite(fw->q_hold[j])) pd = rec->kp * (fw->q_hold[j] - q);
             if (fresh && isfinite(qd)) damp = -rec->kd * qd;
+            /* A finite but absurd measurement (q = 1.6e38 rad) overflows a term to inf,
+             * and r = 0 (the ramp's end) times inf sent a NaN torque in SAFE mode (found
+             * by fuzz/fw_lcm.c): such a term is dropped, as a NaN measurement's is. */
+            if (!isfinite(pd)) pd = 0.0f;
+            if (!isfinite(damp)) damp = 0.0f;
             t = r * (pd + fw->tau_hold[j]) + damp;
             t = fw_clampf(t, -rec->effort, rec->effort);
             out->command.torque[j] = t;
