@@ -13,6 +13,8 @@
 #               fuzz/regressions/HARNESS), then fuzz each harness for --seconds
 #               (default 20 s): the CI check, time-boxed
 #
+# FUZZ_BUILD: the build folder (build-fuzz); FUZZ_NO_BUILD=1: use the binaries
+# as they are (for several run.sh at once on one build folder).
 # Prints one line per harness: executions, cov and ft (libFuzzer's edge and
 # feature coverage at the end), exec/s, seconds. Exit 1 if any harness found a
 # crash (its input is in build-fuzz/artifacts/HARNESS/), 2 on bad usage.
@@ -46,7 +48,7 @@ if [[ ! -f $build/build.ninja ]]; then
   CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DEXEMPLAR_VENV="$root/.venv" -DEXEMPLAR_FUZZ=ON \
     ${CCACHE:+-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache} >/dev/null
 fi
-cmake --build "$build" --target fuzz -j "$(nproc)" >/dev/null
+[[ -n ${FUZZ_NO_BUILD:-} ]] || cmake --build "$build" --target fuzz -j "$(nproc)" >/dev/null
 
 status=0
 for n in "${names[@]}"; do

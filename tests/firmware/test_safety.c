@@ -196,6 +196,27 @@ static void test_safe_mode_command_by_hand(void **state)
     assert_float_equal(out.command.torque[0], (1.0f - 3.0f / 100.0f) * 2.0f, 1e-4f);
 }
 
+/* Found by fuzz/fw_lcm.c: a finite but absurd joint state after the ramp (r = 0)
+ * made the PD term inf and 0 * inf a NaN torque; such a term is dropped. */
+static void test_safe_mode_absurd_measurement_is_finite(void **state)
+{
+    int64_t t_fault;
+    int j;
+    (void)state;
+    running();
+    assert_int_equal(tu_cmd(&fw, FW_CMD_ABORT), 0);
+    step(&js, NULL);
+    t_fault = now;
+    now = t_fault + 150 * TU_MS; /* past the ramp: r = 0 */
+    js.q[0] = 1.6e38f;
+    js.qd[1] = -3.0e38f;
+    step(&js, NULL);
+    assert_int_equal(out.command.mode, FW_MODE_SAFE);
+    for (j = 0; j < FW_MAX_JOINTS; ++j) assert_true(isfinite(out.command.torque[j]));
+    assert_true(out.command.torque[0] == 0.0f); /* no PD after the ramp, and qd[0] is still 0 */
+    assert_true(out.command.torque[1] == 0.0f); /* the overflowing damping dropped */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -205,6 +226,7 @@ int main(void)
         cmocka_unit_test(test_position_and_velocity_limits),
         cmocka_unit_test(test_nan_anywhere),
         cmocka_unit_test(test_safe_mode_command_by_hand),
+        cmocka_unit_test(test_safe_mode_absurd_measurement_is_finite),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
