@@ -27,18 +27,21 @@ test: build
 	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) -LE slow
 	@$(PY) -m pytest -q -m "not vm and not slow"
 
+# test-all also replays the fuzz corpora (build-fuzz/, clang: about 1 min cold,
+# 1 s warm), first, so that pytest's summary stays the last line.
 test-all: build
+	@fuzz/run.sh --replay
 	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 	@$(PY) -m pytest -q
 
 # libFuzzer harnesses (fuzz/README.md), clang, in build-fuzz/: `make fuzz` runs
 # each for FUZZ_RUNS executions or FUZZ_SECONDS (default 60 s); `make
-# fuzz-replay` runs every committed input once, then fuzzes each 20 s (CI).
+# fuzz-replay` runs every committed input once (CI; FUZZ_SECONDS=S: then fuzzes each S s).
 fuzz: bootstrap
 	@fuzz/run.sh $(if $(FUZZ_RUNS),--runs $(FUZZ_RUNS)) $(if $(FUZZ_SECONDS),--seconds $(FUZZ_SECONDS))
 
 fuzz-replay: bootstrap
-	@fuzz/run.sh --replay --seconds $(or $(FUZZ_SECONDS),20)
+	@fuzz/run.sh --replay $(if $(FUZZ_SECONDS),--seconds $(FUZZ_SECONDS))
 
 demo: build
 	@tools/demo.sh $(OUT) $(DEMO)

@@ -10,7 +10,9 @@
  *   - every ack: next_offset is what was received contiguously, a gap asks
  *     for a resend from it, a malformed chunk counts one rx error;
  *   - the upload's verdict is fw_plan_parse's on the same bytes (COMPLETE iff
- *     parse says ok, REFUSED with parse's reason otherwise);
+ *     parse says ok, REFUSED with parse's reason otherwise); a size refused at
+ *     the first chunk follows the document's order (magic and version in that
+ *     chunk first: fw_plan_check_start);
  *   - CMD_LOAD is accepted iff the upload is COMPLETE, and then the plan in
  *     use has the table's CRC, samples and period;
  *   - a loaded plan samples (fw_plan_sample) to finite values at any time. */
@@ -129,8 +131,14 @@ static void run(const uint8_t *plan, uint32_t n, uint32_t seed)
             a = send(&fw, id, n, crc, (int32_t)off, (int32_t)take, plan + off);
             FZ_CHECK(!a.malformed && a.upload_id == id);
             if (a.status == FW_UPLOAD_REFUSED && a.next_offset == 0) { /* refused at its start: the size */
-                FZ_CHECK(a.reason == FW_PLAN_SIZE_MISMATCH);
+                /* in the document's order: magic and version in this first chunk
+                 * before the size, unless the table is shorter than its header */
+                const int first = n < 96u ? FW_PLAN_OK : fw_plan_check_start(plan, take);
+                FZ_CHECK(off == 0u);
                 FZ_CHECK(n < 96u || n % 4u != 0u || n > CAP);
+                FZ_CHECK(a.reason == (first != FW_PLAN_OK ? first : FW_PLAN_SIZE_MISMATCH));
+                /* where the parser sees the whole table, it has the same reason */
+                if (n <= CAP && (n < 96u || take >= 6u)) FZ_CHECK(a.reason == expected);
                 status = a.status;
                 reason = a.reason;
                 off = n;

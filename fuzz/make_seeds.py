@@ -13,7 +13,8 @@ when a format changes): small real inputs of each harness.
   fuzz_sim_can      SERVO frames of every bus, REQUESTs, FW_HEARTBEAT, steps
   fuzz_fw_lcm       joint_state_t, box_state_t, fw_command_t, plan_chunk_t as
                     encoded by exemplar_lcm (the classes the host uses)
-  fuzz_sim_lcm      joint_command_t as the firmware sends it
+  fuzz_sim_lcm      joint_command_t as the firmware sends it, sim_clock_t as
+                    the host grants the clock
   fuzz_json         every JSON file of data/ and sim/scenarios/
 
 Usage: .venv/bin/python fuzz/make_seeds.py --plan PLAN.bin
@@ -32,7 +33,7 @@ sys.path.insert(0, str(ROOT / "python"))
 import cantools  # noqa: E402
 
 from exemplar_lcm.exemplar import (box_state_t, fw_command_t, joint_command_t,  # noqa: E402
-                                   joint_state_t, plan_chunk_t)
+                                   joint_state_t, plan_chunk_t, sim_clock_t)
 
 CORPUS = ROOT / "fuzz" / "corpus"
 BUSES = ["TORSO", "R_SHOULDER", "R_FOREARM", "L_SHOULDER", "L_FOREARM"]
@@ -161,6 +162,9 @@ def lcm_messages(plan: bytes) -> None:
     write("fuzz_sim_lcm", "torque", jc.encode())
     jc.mode, jc.torque = 0, [0.0] * 24
     write("fuzz_sim_lcm", "limp", jc.encode())
+    grant = sim_clock_t()
+    grant.utime, grant.run_until_utime = 1_700_000_000_000_000, 250_000
+    write("fuzz_sim_lcm", "clock-grant", grant.encode())
 
 
 def shorten_demonstration(text: bytes) -> bytes:
