@@ -313,6 +313,31 @@ def test_box_state_older_than_100_ms_faults(ns, plan, plan_file):
     fw.stop()
 
 
+def test_times_beyond_2_to_50_us_are_rx_errors(ns, plan, plan_file):
+    """Found by fuzz/fw_lcm.c: a state stamped near int64's range overflowed the
+    firmware's ns and latency arithmetic (UB). Beyond +-2^50 us such a state is
+    counted as an rx error and dropped: never stepped on, never a box sample."""
+    fw, link, lc = start(ns, plan_file)
+    J = plan.joint_count
+    peer = Peer(lc, J)
+    for utime, capture in ((1000, -(2 ** 62)), (2 ** 62, 1000), (2 ** 50 + 1, 1000)):
+        m = peer.box_t()
+        m.utime, m.capture_utime, m.valid, m.theta = utime, capture, True, 0.0
+        m.quaternion = [1.0, 0.0, 0.0, 0.0]
+        lc.publish(CH_BOX_STATE, m.encode())
+    js = peer.js_t()
+    js.utime, js.step, js.num_joints = 2 ** 62, 0, J
+    js.position, js.velocity, js.torque = [0.0] * 24, [0.0] * 24, [0.0] * 24
+    lc.publish(CH_JOINT_STATE, js.encode())
+    s = link.wait_status(lambda s: s.rx_errors >= 4, 2.0, "4 rx errors")
+    assert s.rx_errors == 4 and s.fault_bits == 0
+    assert not [c for c in peer.commands if c.step == 0]  # the dropped state was not answered
+    # the same state at an ordinary time is taken: step 0 is answered
+    cmd = peer.step(0, f32(plan["q"][0]), f32(np.zeros(J)))
+    assert cmd.step == 0
+    fw.stop()
+
+
 @pytest.mark.parametrize("defect,bit", [("nan", "non_finite"), ("outside", "position_limit"),
                                         ("torque", "torque_limit"), ("speed", "velocity_limit")])
 def test_faults_put_the_loop_in_safe_mode(ns, plan, plan_file, defect, bit):
