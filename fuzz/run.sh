@@ -2,7 +2,7 @@
 # Builds the libFuzzer harnesses (build-fuzz/, clang) and runs them: `make fuzz`
 # and `make fuzz-replay` (fuzz/README.md).
 #
-#   fuzz/run.sh [--runs N] [--seconds S] [--replay] [HARNESS...]
+#   fuzz/run.sh [--runs N] [--seconds S] [--replay | --merge] [HARNESS...]
 #
 #   (default)   fuzz each harness (all of them, or those named) for --runs N
 #               executions or --seconds S, whichever ends first (neither
@@ -14,6 +14,9 @@
 #               conformance corpus tests/data/plan-conformance/*.bin (the CI
 #               check: seconds, no timed fuzzing); with --seconds S, then also
 #               fuzz each harness for S seconds
+#   --merge     keep a campaign's finds: merge each working corpus into
+#               fuzz/corpus/HARNESS, adding only the inputs that reach coverage
+#               the committed ones do not (libFuzzer -merge=1; named by hash)
 #
 # ccache is used when installed (CCACHE_DISABLE=1: not). FUZZ_BUILD: the build
 # folder (build-fuzz); FUZZ_NO_BUILD=1: use the binaries as they are (for
@@ -27,14 +30,15 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${FUZZ_BUILD:-$root/build-fuzz}
 all=(fuzz_fw_upload fuzz_fw_commands fuzz_fw_can fuzz_fw_lcm fuzz_sim_can fuzz_sim_lcm fuzz_json)
-runs="" seconds="" replay=0 names=()
+runs="" seconds="" replay=0 merge=0 names=()
 
-usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,27p' "$0" | sed 's/^# \{0,1\}//'; }
 while (($#)); do
   case $1 in
     --runs) runs=${2:?--runs needs a number}; shift 2 ;;
     --seconds) seconds=${2:?--seconds needs a number}; shift 2 ;;
     --replay) replay=1; shift ;;
+    --merge) merge=1; shift ;;
     -h|--help) usage; exit 0 ;;
     -*) echo "fuzz/run.sh: unknown option $1" >&2; usage >&2; exit 2 ;;
     *) names+=("$1"); shift ;;
@@ -71,6 +75,14 @@ for n in "${names[@]}"; do
   mkdir -p "$work" "$art" "$(dirname "$log")"
   opts=(-max_len=4096 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$art/")
   mapfile -t inputs < <(committed_inputs "$n")
+  if ((merge)); then
+    before=$(find "$root/fuzz/corpus/$n" -type f | wc -l)
+    "$bin" "${opts[@]}" -merge=1 "$root/fuzz/corpus/$n" "$work" >"$log.merge" 2>&1 ||
+      { echo "$n: merge failed (log: $log.merge)" >&2; status=1; continue; }
+    printf '%-17s fuzz/corpus/%s: %s inputs, %s added\n' "$n" "$n" "$(find "$root/fuzz/corpus/$n" -type f | wc -l)" \
+      "$(($(find "$root/fuzz/corpus/$n" -type f | wc -l) - before))"
+    continue
+  fi
   if ((replay)); then
     t0=$(date +%s.%N)
     if ! "$bin" "${opts[@]}" -runs=1 "${inputs[@]}" >"$log.replay" 2>&1; then
