@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 namespace exemplar {
 namespace {
@@ -45,14 +46,22 @@ Eigen::Vector3d vec3(const json& j, const char* key, bool unit) {
 Scene Scene::load(const std::string& path) {
   std::ifstream in(path);
   if (!in) bad("cannot read '" + path + "'");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse(text.str(), path);
+}
+
+Scene Scene::parse(const std::string& text, const std::string& path) {
   json j;
   try {
-    j = json::parse(in);
+    j = json::parse(text);
   } catch (const json::exception& e) {
     bad("'" + path + "' is not valid JSON: " + e.what());
   }
   if (!j.is_object()) bad("the document must be a JSON object");
-  if (j.value("format", std::string()) != "exemplar-scene") bad("\"format\" must be \"exemplar-scene\"");
+  // (not j.value("format", ""): a format that is not a string threw json's type_error, found by fuzz/)
+  if (!j.contains("format") || !j.at("format").is_string() || j.at("format").get<std::string>() != "exemplar-scene")
+    bad("\"format\" must be \"exemplar-scene\"");
   if (!j.contains("version") || !j.at("version").is_number_integer() || j.at("version").get<int>() != 1)
     bad("\"version\" must be 1");
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 namespace exemplar::sim {
@@ -44,7 +45,9 @@ struct Reader {
 Scenario parse_scenario(const json& doc, const std::string& where) {
   const Reader r{where};
   r.only(doc, "", {"format", "version", "description", "comment", "box", "friction", "vision", "encoders", "push", "contacts", "seed"});
-  if (doc.value("format", std::string()) != "exemplar-sim-scenario") r.bad("format", "must be \"exemplar-sim-scenario\"");
+  // (not doc.value("format", ""): a format that is not a string threw json's type_error, found by fuzz/)
+  if (!doc.contains("format") || !doc["format"].is_string() || doc["format"].get<std::string>() != "exemplar-sim-scenario")
+    r.bad("format", "must be \"exemplar-sim-scenario\"");
   if (!doc.contains("version") || !doc["version"].is_number_integer() || doc["version"].get<int>() != 1)
     r.bad("version", "must be 1");
   Scenario s;
@@ -118,9 +121,15 @@ Scenario load_scenario(const std::string& path) {
   const std::string where = "scenario '" + path + "'";
   std::ifstream in(path);
   if (!in) throw std::runtime_error(where + ": cannot read the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scenario_text(text.str(), where);
+}
+
+Scenario parse_scenario_text(const std::string& text, const std::string& where) {
   json doc;
   try {
-    doc = json::parse(in);
+    doc = json::parse(text);
   } catch (const json::exception& e) {
     throw std::runtime_error(where + ": not valid JSON: " + e.what());
   }
