@@ -166,6 +166,7 @@ void SimLoop::run_lockstep(const std::atomic<bool>& stop) {
       bool limp = false;
       const Eigen::VectorXd tau = torques(answer, &limp);
       answered = false;
+      held_limp_ = false;
       step(tau, limp);
       published_at = now_us();
     } else if (state_ == State::Waiting) {
@@ -181,6 +182,18 @@ void SimLoop::run_lockstep(const std::atomic<bool>& stop) {
                                    " ms: robot limp (zero torque), simulating in real time until commands resume");
         next_tick = now;
       }
+    }
+    // Limp steps stop at the host's grant too (held, still limp), and go on at the next one;
+    // without this a limp simulator ran past the plan's end while the host waited for it to hold.
+    if (state_ == State::Limp && !granted(world_.steps() + 1)) {
+      held_limp_ = true;
+      set_state(State::Held, "held at " + std::to_string(std::llround(world_.time() * 1e6)) +
+                                 " us simulated while limp: waiting for a clock grant (sim_clock_t on EXEMPLAR_SIM_CLOCK)");
+    } else if (state_ == State::Held && held_limp_ && granted(world_.steps() + 1)) {
+      held_limp_ = false;
+      set_state(State::Limp, "clock granted to " + std::to_string(transport_.clock_grant_us()) +
+                                 " us: limp (zero torque), simulating in real time until commands resume");
+      next_tick = now_us();
     }
     if (state_ == State::Limp && now_us() >= next_tick) {
       step(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(world_.robot().dof())), true);

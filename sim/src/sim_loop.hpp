@@ -62,6 +62,7 @@ class SimLoop {
 
  private:
   enum class State { Waiting, Running, Limp, Held };
+  bool held_limp_ = false;  // lockstep: Held at a grant while limp (limp again at the next grant)
   void set_state(State s, const std::string& message);
   void publish_status();
   // Whether the host's clock grant lets the loop reach `steps` steps (always without --clock-grants).

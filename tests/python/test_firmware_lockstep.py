@@ -133,9 +133,9 @@ class Peer:
         m.quaternion = [1.0, 0.0, 0.0, 0.0]
         self.lc.publish(CH_BOX_STATE, m.encode())
 
-    def step(self, k, q, qd, tau=None, timeout=2.0):
+    def step(self, k, q, qd, tau=None, timeout=2.0, utime=None):
         m = self.js_t()
-        m.utime, m.step, m.num_joints = k * 1000, k, self.J
+        m.utime, m.step, m.num_joints = k * 1000 if utime is None else utime, k, self.J
         m.position = [float(x) for x in q] + [0.0] * (24 - self.J)
         m.velocity = [float(x) for x in qd] + [0.0] * (24 - self.J)
         m.torque = [float(x) for x in (np.zeros(self.J) if tau is None else tau)] + [0.0] * (24 - self.J)
@@ -313,14 +313,16 @@ def test_box_state_older_than_100_ms_faults(ns, plan, plan_file):
     fw.stop()
 
 
-def test_times_beyond_2_to_50_us_are_rx_errors(ns, plan, plan_file):
+def test_times_beyond_2_to_53_us_are_rx_errors_and_wall_clock_stamps_are_taken(ns, plan, plan_file):
     """Found by fuzz/fw_lcm.c: a state stamped near int64's range overflowed the
-    firmware's ns and latency arithmetic (UB). Beyond +-2^50 us such a state is
-    counted as an rx error and dropped: never stepped on, never a box sample."""
+    firmware's ns and latency arithmetic (UB). Beyond +-2^53 us such a state is
+    counted as an rx error and dropped: never stepped on, never a box sample. A
+    state stamped with today's wall clock (real time; 2^50 us was passed in 2005,
+    and a first bound there dropped every real-time joint state) is taken."""
     fw, link, lc = start(ns, plan_file)
     J = plan.joint_count
     peer = Peer(lc, J)
-    for utime, capture in ((1000, -(2 ** 62)), (2 ** 62, 1000), (2 ** 50 + 1, 1000)):
+    for utime, capture in ((1000, -(2 ** 62)), (2 ** 62, 1000), (2 ** 53 + 1, 1000)):
         m = peer.box_t()
         m.utime, m.capture_utime, m.valid, m.theta = utime, capture, True, 0.0
         m.quaternion = [1.0, 0.0, 0.0, 0.0]
@@ -332,8 +334,8 @@ def test_times_beyond_2_to_50_us_are_rx_errors(ns, plan, plan_file):
     s = link.wait_status(lambda s: s.rx_errors >= 4, 2.0, "4 rx errors")
     assert s.rx_errors == 4 and s.fault_bits == 0
     assert not [c for c in peer.commands if c.step == 0]  # the dropped state was not answered
-    # the same state at an ordinary time is taken: step 0 is answered
-    cmd = peer.step(0, f32(plan["q"][0]), f32(np.zeros(J)))
+    # the same state stamped with the wall clock is taken: step 0 is answered
+    cmd = peer.step(0, f32(plan["q"][0]), f32(np.zeros(J)), utime=int(time.time() * 1e6))
     assert cmd.step == 0
     fw.stop()
 

@@ -1,6 +1,6 @@
 /* LCM <-> core structs. Every array the firmware decodes is fixed-size; a
  * num_joints outside 0..24 is counted as an rx error and dropped, and so is a
- * time (utime, capture_utime) beyond +-2^50 us (35 years): the app turns them
+ * time (utime, capture_utime) beyond +-2^53 us (285 years) is: the app turns them
  * into ns (x 1000) and latencies (utime - capture_utime), which overflowed
  * int64 for times near its range (found by fuzz/fw_lcm.c). */
 #include "lcm_transport.h"
@@ -24,7 +24,9 @@
 static lcm_t *g_lcm;
 static app_t *g_app;
 
-#define MAX_ABS_UTIME_US ((int64_t)1 << 50)
+/* 2^53 us: x 1000 stays below INT64_MAX (9.007e18 < 9.223e18), and wall-clock
+ * stamps (real time: 1.8e15 us since 1970, past 2^50 = 1.1e15 in 2005) fit. */
+#define MAX_ABS_UTIME_US ((int64_t)1 << 53)
 
 static int time_ok(int64_t us) { return us >= -MAX_ABS_UTIME_US && us <= MAX_ABS_UTIME_US; }
 
