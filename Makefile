@@ -8,7 +8,7 @@ OUT   ?= out/demo
 # make demo DEMO=data/strategies: the closed loop plans from a library (default: the shipped demonstration)
 DEMO  ?=
 
-.PHONY: all bootstrap configure build test test-all demo bench fuzz fuzz-replay clean
+.PHONY: all bootstrap configure build test test-all test-can-hog demo bench fuzz fuzz-replay clean
 
 all: build
 
@@ -42,6 +42,11 @@ fuzz: bootstrap
 
 fuzz-replay: bootstrap
 	@fuzz/run.sh --replay $(if $(FUZZ_SECONDS),--seconds $(FUZZ_SECONDS))
+
+# The CAN tier (pytest marker vm) beside a CPU hog: one busy process per core for
+# the whole run (pytest --cpu-hog, tests/python/conftest.py).
+test-can-hog: build
+	@$(PY) -m pytest -q -m vm --cpu-hog
 
 demo: build
 	@tools/demo.sh $(OUT) $(DEMO)

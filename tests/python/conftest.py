@@ -1,7 +1,9 @@
 """Shared fixtures of the Python tests: repo root, the CLIs, a plan of the shipped
 demonstration, and the isolation of processes talking LCM (`ns`: a private network
 namespace, or an LCM URL of the test's own: pytest --isolation {auto,netns,url},
-default auto = netns where available; exemplar.procs.isolation)."""
+default auto = netns where available; exemplar.procs.isolation), and the CPU hog
+(pytest --cpu-hog or EXEMPLAR_CPU_HOG=1: one busy process per core for the whole
+session, so a tier is seen passing on a loaded machine; `make test-can-hog`)."""
 import os
 import pathlib
 import subprocess
@@ -20,6 +22,30 @@ def pytest_addoption(parser):
     parser.addoption("--isolation", choices=("auto", "netns", "url"), default=os.environ.get("EXEMPLAR_ISOLATION", "auto"),
                      help="how process tests keep their LCM traffic apart: netns (root), url (any user), "
                           "auto (netns where available); also EXEMPLAR_ISOLATION")
+    parser.addoption("--cpu-hog", action="store_true", default=os.environ.get("EXEMPLAR_CPU_HOG", "") not in ("", "0"),
+                     help="start one busy process per core (os.cpu_count()) for the whole session, at normal "
+                          "priority, and stop them at its end: the tests must pass beside that load; "
+                          "also EXEMPLAR_CPU_HOG=1")
+
+
+_HOGS = []
+
+
+def pytest_sessionstart(session):
+    if session.config.getoption("--cpu-hog"):
+        n = os.cpu_count() or 1
+        _HOGS.extend(subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(n))
+
+
+def pytest_sessionfinish(session):
+    for p in _HOGS:
+        p.kill()
+        p.wait()
+
+
+def pytest_report_header(config):
+    if config.getoption("--cpu-hog"):
+        return f"cpu hog: {os.cpu_count()} busy processes (one per core) for the whole session"
 
 
 @pytest.fixture(scope="session")

@@ -2,16 +2,26 @@
 # tests/vcan/run.sh [--buses N] [--rw DIR]... [--timeout-s S] [--vm] -- CMD ARGS...
 #
 # Runs CMD with CAN FD virtual buses vcan0..vcan{N-1} up (MTU 72) and returns
-# its exit status, its stdout on stdout and its stderr on stderr.
-#   * If the running kernel has vcan: in a private network namespace
-#     (unshare --net; nothing outside it sees the interfaces).
-#   * Otherwise (this machine kind: "Unknown device type"): inside Debian's
-#     stock kernel under QEMU/TCG (-M microvm, PVH vmlinux, busybox initramfs,
-#     the host's / read-only over 9p; see tests/vcan/README.md). The kernel and
-#     initramfs are cached under build/vcan/ (tests/vcan/vm_build.py).
-#     In the VM the filesystem is read-only except /tmp, /run, /dev/shm (tmpfs,
-#     lost at exit) and the directories given with --rw (written through).
-# --vm forces the VM even where vcan works; EXEMPLAR_VCAN_MODE=vm|netns does too.
+# its exit status, its stdout on stdout and its stderr on stderr, in one of
+# these ways (tests/vcan/README.md has the measurements); auto takes netns,
+# else kvm, else tcg:
+#   * netns: the running kernel has vcan: a private network namespace
+#     (unshare --net; nothing outside it sees the interfaces). Root.
+#   * kvm: Debian's stock kernel under QEMU with KVM (/dev/kvm usable and the CPU
+#     shows vmx or svm; a /dev/kvm without them, as on this machine kind's
+#     nested PVM, runs a stock kernel instruction by instruction: unusable).
+#   * uml: Debian's user-mode Linux (package user-mode-linux, vcan as a module),
+#     the host's / as its root over hostfs. One CPU, any user; only when asked
+#     for (EXEMPLAR_VCAN_MODE=uml): its system calls are slow on this machine kind.
+#   * tcg: Debian's stock kernel under QEMU/TCG (-M microvm, PVH vmlinux, busybox
+#     initramfs, the host's / read-only over 9p), cached under build/vcan/
+#     (tests/vcan/vm_build.py). Compute 7-10x slower than native.
+#     In kvm, uml and tcg the filesystem is read-only except /tmp, /run, /dev/shm
+#     (tmpfs, lost at exit) and the directories given with --rw (written through).
+# --vm forces a guest kernel even where vcan works (kvm where usable, else tcg; uml
+# only when asked for: slower than tcg here, see the README);
+# EXEMPLAR_VCAN_MODE=auto|netns|vm|kvm|uml|tcg chooses the way. With
+# EXEMPLAR_VCAN_TIMES set it says on stderr which way it took and how long it ran.
 # When it cannot run CMD it says why on stderr and exits 125 (never 0).
 set -uo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -61,94 +71,147 @@ kernel_has_vcan() {
   unshare --net -- ip link add dev vcan0 type vcan 2>/dev/null
 }
 
+kvm_usable() {  # a /dev/kvm we may open, on a CPU with hardware virtualisation
+  [[ -r /dev/kvm && -w /dev/kvm ]] && grep -qwE 'vmx|svm' /proc/cpuinfo
+}
+
+uml_kernel() {  # prints the UML kernel and its module directory if both are there
+  local k m
+  k=${EXEMPLAR_VCAN_UML:-$(command -v linux.uml 2>/dev/null || echo /usr/bin/linux.uml)}
+  [[ -x $k ]] || return 1
+  for m in /usr/lib/uml/modules/*/; do
+    [[ -f $m/kernel/drivers/net/can/vcan.ko ]] && { printf '%s %s\n' "$k" "${m%/}"; return 0; }
+  done
+  return 1
+}
+
 if [[ $mode == auto ]]; then
   if kernel_has_vcan; then mode=netns; else mode=vm; fi
+fi
+if [[ $mode == vm ]]; then
+  # UML is not chosen here: on this machine kind (a nested PVM guest) each of its
+  # system calls costs ~45 us, 10x TCG's, and the CAN tests are system calls.
+  if kvm_usable; then mode=kvm; else mode=tcg; fi
 fi
 
 if [[ $mode == netns ]]; then
   [[ $(id -u) -eq 0 ]] || cannot "creating vcan interfaces in a network namespace needs root"
   kernel_has_vcan || cannot "EXEMPLAR_VCAN_MODE=netns, but this kernel cannot create vcan interfaces"
+  [[ -n ${EXEMPLAR_VCAN_TIMES:-} ]] && say "way: netns (this kernel has vcan; a private network namespace)"
   script=$(setup_buses; printf 'exec "$@"\n')
   exec unshare --net -- bash -c "$script" vcan-netns "$@"
 fi
 
-# ---- the VM ----
-[[ $mode == vm ]] || cannot "EXEMPLAR_VCAN_MODE must be auto, vm or netns (got $mode)"
-qemu=$(command -v qemu-system-x86_64) || cannot "qemu-system-x86_64 not found: install qemu-system-x86 (tools/apt-packages.txt, tools/bootstrap.sh)"
-python=$(command -v python3) || cannot "python3 not found"
+# ---- a guest kernel: kvm, uml or tcg ----
+case $mode in kvm|uml|tcg) ;; *) cannot "EXEMPLAR_VCAN_MODE must be auto, netns, vm, kvm, uml or tcg (got $mode)" ;; esac
+[[ $mode == kvm ]] && ! kvm_usable && cannot "EXEMPLAR_VCAN_MODE=kvm, but /dev/kvm is not usable here (needs read-write access and a CPU with vmx or svm)"
+[[ $mode == uml ]] && ! uml_kernel >/dev/null && cannot "EXEMPLAR_VCAN_MODE=uml, but no user-mode Linux with vcan: install user-mode-linux (tools/apt-packages.txt)"
 t0=$(date +%s.%N)
-build_out=$("$python" "$here/vm_build.py") || cannot "could not prepare the VM kernel/initramfs (tests/vcan/vm_build.py, see above)"
-eval "$build_out"   # KERNEL INITRD VERSION TSC_KHZ
 
 res=$(mktemp -d "${TMPDIR:-/tmp}/exemplar-vcan.XXXXXX") || cannot "mktemp failed"
-cleanup() { [[ -n ${qpid:-} ]] && kill "$qpid" 2>/dev/null; [[ -z ${EXEMPLAR_VCAN_KEEP:-} ]] && rm -rf "$res"; }
+cleanup() { [[ -n ${gpid:-} ]] && kill "$gpid" 2>/dev/null; [[ -z ${EXEMPLAR_VCAN_KEEP:-} ]] && rm -rf "$res"; }
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 
-{
-  echo '# generated by tests/vcan/run.sh: runs inside the VM, chrooted in the host /'
-  export -p | grep -vE '^declare -x (TMPDIR|OLDPWD|SHLVL|_)='
-  echo 'export TMPDIR=/tmp PYTHONDONTWRITEBYTECODE=1 EXEMPLAR_VCAN_VM=1'
-  setup_buses
-  printf 'cd %q || exit 125\n' "$PWD"
-  printf 'exec'; printf ' %q' "$@"; printf '\n'
-} > "$res/guest.sh"
-: > "$res/stdout"; : > "$res/stderr"
-
-rwopt=() rwlist=""
-for i in "${!rw[@]}"; do
-  rwopt+=(-fsdev "local,id=rw$((i + 1)),path=${rw[$i]},security_model=none"
-          -device "virtio-9p-device,fsdev=rw$((i + 1)),mount_tag=rw$((i + 1))")
-  rwlist+="${rwlist:+:}${rw[$i]}"
-done
+rwlist=""
+for d in "${rw[@]}"; do rwlist+="${rwlist:+:}$d"; done
 [[ $rwlist == *" "* || $res == *" "* ]] && cannot "paths with spaces are not supported for --rw"
 
-"$qemu" -M microvm,accel=tcg -cpu "${EXEMPLAR_VCAN_CPU:-max}" -smp "${EXEMPLAR_VCAN_SMP:-2}" -m 2048 \
-  -nodefaults -no-user-config -nographic -no-reboot \
-  -kernel "$KERNEL" -initrd "$INITRD" \
-  -append "console=ttyS0 quiet loglevel=3 tsc=reliable tsc_early_khz=$TSC_KHZ panic=-1 vcan_res=$res vcan_rw=$rwlist" \
-  -serial "file:$res/console.log" \
-  -fsdev "local,id=hostroot,path=/,security_model=none,readonly=on,multidevs=remap" \
-  -device virtio-9p-device,fsdev=hostroot,mount_tag=hostroot \
-  -fsdev "local,id=vcanres,path=$res,security_model=none" \
-  -device virtio-9p-device,fsdev=vcanres,mount_tag=vcanres \
-  "${rwopt[@]}" </dev/null >"$res/qemu.log" 2>&1 &
-qpid=$!
+write_guest_script() {  # $1: the way (EXEMPLAR_VCAN_WAY inside), then CMD ARGS
+  local w=$1; shift
+  {
+    echo '# generated by tests/vcan/run.sh: runs inside the guest kernel, in the host /'
+    export -p | grep -vE '^declare -x (TMPDIR|OLDPWD|SHLVL|_)='
+    echo "export TMPDIR=/tmp PYTHONDONTWRITEBYTECODE=1 EXEMPLAR_VCAN_VM=1 EXEMPLAR_VCAN_WAY=$w"
+    setup_buses
+    printf 'cd %q || exit 125\n' "$PWD"
+    printf 'exec'; printf ' %q' "$@"; printf '\n'
+  } > "$res/guest.sh"
+  : > "$res/stdout"; : > "$res/stderr"; rm -f "$res/rc" "$res/vm-error"; : > "$res/console.log"
+}
 
-# Stream the command's output while the VM runs.
-tail -q -s 0.1 -n +1 --pid=$qpid -f "$res/stdout" &
-t1=$!
-tail -q -s 0.1 -n +1 --pid=$qpid -f "$res/stderr" >&2 &
-t2=$!
-deadline=$(( $(date +%s) + timeout ))
-while kill -0 $qpid 2>/dev/null; do
-  if (( $(date +%s) > deadline )); then
-    kill $qpid 2>/dev/null
-    wait $t1 $t2 2>/dev/null
-    say "CANNOT FINISH: the VM ran past --timeout-s ${timeout}; killed. Console:"
-    tail -n 20 "$res/console.log" >&2
-    exit 124
+start_qemu() {  # $1: kvm or tcg
+  local qemu python build_out accel cpu rwopt=() i
+  qemu=$(command -v qemu-system-x86_64) || cannot "qemu-system-x86_64 not found: install qemu-system-x86 (tools/apt-packages.txt, tools/bootstrap.sh)"
+  python=$(command -v python3) || cannot "python3 not found"
+  build_out=$("$python" "$here/vm_build.py") || cannot "could not prepare the VM kernel/initramfs (tests/vcan/vm_build.py, see above)"
+  eval "$build_out"   # KERNEL INITRD VERSION TSC_KHZ
+  if [[ $1 == kvm ]]; then
+    accel=kvm cpu=${EXEMPLAR_VCAN_KVM_CPU:-host}
+    what="QEMU/KVM VM, kernel $VERSION, -cpu $cpu"
+  else
+    accel=tcg cpu=${EXEMPLAR_VCAN_CPU:-max}
+    what="QEMU/TCG VM, kernel $VERSION, -cpu $cpu"
   fi
-  sleep 0.05
-done
-wait $qpid; qrc=$?
-qpid=""
-wait $t1 $t2 2>/dev/null
-t_end=$(date +%s.%N)
+  for i in "${!rw[@]}"; do
+    rwopt+=(-fsdev "local,id=rw$((i + 1)),path=${rw[$i]},security_model=none"
+            -device "virtio-9p-device,fsdev=rw$((i + 1)),mount_tag=rw$((i + 1))")
+  done
+  "$qemu" -M microvm,accel=$accel -cpu "$cpu" -smp "${EXEMPLAR_VCAN_SMP:-2}" -m 2048 \
+    -nodefaults -no-user-config -nographic -no-reboot \
+    -kernel "$KERNEL" -initrd "$INITRD" \
+    -append "console=ttyS0 quiet loglevel=3 tsc=reliable tsc_early_khz=$TSC_KHZ panic=-1 vcan_res=$res vcan_rw=$rwlist" \
+    -serial "file:$res/console.log" \
+    -fsdev "local,id=hostroot,path=/,security_model=none,readonly=on,multidevs=remap" \
+    -device virtio-9p-device,fsdev=hostroot,mount_tag=hostroot \
+    -fsdev "local,id=vcanres,path=$res,security_model=none" \
+    -device virtio-9p-device,fsdev=vcanres,mount_tag=vcanres \
+    "${rwopt[@]}" </dev/null >"$res/qemu.log" 2>&1 &
+  gpid=$!
+}
 
-if [[ -f $res/vm-error ]]; then
-  cannot "the VM could not start the command: $(cat "$res/vm-error") (kernel $VERSION). Console: $(tail -n 20 "$res/console.log")"
-fi
-if [[ ! -s $res/rc ]]; then
-  say "CANNOT RUN: the VM (kernel $VERSION) ended without the command's exit status (qemu exit $qrc)."
-  say "qemu said: $(tail -n 5 "$res/qemu.log")"
-  say "console:"; tail -n 30 "$res/console.log" >&2
-  exit 125
-fi
+start_uml() {
+  local k m
+  read -r k m < <(uml_kernel)
+  VERSION=$(basename "$m")
+  what="user-mode Linux $VERSION ($k)"
+  # UML backs its memory with a deleted file in $TMPDIR: keep it in RAM.
+  TMPDIR=/dev/shm "$k" mem=2048M root=/dev/root rootfstype=hostfs rootflags=/ ro \
+    init="$here/uml_init.sh" con=null con0=null,fd:1 quiet \
+    vcan_res="$res" vcan_rw="$rwlist" vcan_mod="$m" </dev/null >"$res/qemu.log" 2>&1 &
+  gpid=$!
+}
+
+run_guest() {  # $1: the way; leaves rc set, or exits
+  write_guest_script "$1" "${@:2}"
+  if [[ $1 == uml ]]; then start_uml; else start_qemu "$1"; fi
+  # Stream the command's output while the guest runs.
+  tail -q -s 0.1 -n +1 --pid=$gpid -f "$res/stdout" &
+  local t1=$! t2
+  tail -q -s 0.1 -n +1 --pid=$gpid -f "$res/stderr" >&2 &
+  t2=$!
+  local deadline=$(( $(date +%s) + timeout )) grc
+  while kill -0 $gpid 2>/dev/null; do
+    if (( $(date +%s) > deadline )); then
+      kill $gpid 2>/dev/null
+      wait $t1 $t2 2>/dev/null
+      say "CANNOT FINISH: the guest ($what) ran past --timeout-s ${timeout}; killed. Console:"
+      tail -n 20 "$res/console.log" >&2; tail -n 20 "$res/qemu.log" >&2
+      exit 124
+    fi
+    sleep 0.05
+  done
+  wait $gpid; grc=$?
+  gpid=""
+  wait $t1 $t2 2>/dev/null
+  if [[ -f $res/vm-error ]]; then
+    cannot "the guest ($what) could not start the command: $(cat "$res/vm-error"). Console: $(tail -n 20 "$res/console.log")"
+  fi
+  if [[ ! -s $res/rc ]]; then
+    say "CANNOT RUN: the guest ($what) ended without the command's exit status (exit $grc)."
+    say "it said: $(tail -n 5 "$res/qemu.log")"
+    say "console:"; tail -n 30 "$res/console.log" >&2
+    exit 125
+  fi
+  way=$1
+}
+
+run_guest "$mode" "$@"
+t_end=$(date +%s.%N)
 rc=$(cat "$res/rc")
 if [[ -n ${EXEMPLAR_VCAN_TIMES:-} ]]; then
   start=$(grep -o 'command starts at [0-9.]*' "$res/console.log" | awk '{print $4}')
-  printf 'vcan: VM kernel %s: guest uptime at command %s s; whole run %.2f s wall\n' \
-    "$VERSION" "${start:-?}" "$(awk "BEGIN{print $t_end - $t0}")" >&2
+  printf 'vcan: way %s (%s): guest uptime at command %s s; whole run %.2f s wall\n' \
+    "$way" "$what" "${start:-?}" "$(awk "BEGIN{print $t_end - $t0}")" >&2
 fi
 exit "$rc"
