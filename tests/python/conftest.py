@@ -28,19 +28,22 @@ def pytest_addoption(parser):
                           "also EXEMPLAR_CPU_HOG=1")
 
 
-_HOGS = []
+_HOG = None  # the running cpu_hog context of a --cpu-hog session
 
 
 def pytest_sessionstart(session):
+    global _HOG
     if session.config.getoption("--cpu-hog"):
-        n = os.cpu_count() or 1
-        _HOGS.extend(subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(n))
+        from cpu_hog import cpu_hog
+        _HOG = cpu_hog()
+        _HOG.__enter__()
 
 
 def pytest_sessionfinish(session):
-    for p in _HOGS:
-        p.kill()
-        p.wait()
+    global _HOG
+    if _HOG is not None:
+        _HOG.__exit__(None, None, None)
+        _HOG = None
 
 
 def pytest_report_header(config):
