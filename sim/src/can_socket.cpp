@@ -47,28 +47,74 @@ CanSocket::~CanSocket() {
 }
 
 bool CanSocket::send(uint32_t id, const uint8_t* data, uint8_t len, int64_t deadline_us) {
-  canfd_frame f{};
+  queue(id, data, len);
+  return flush(deadline_us) == 0;
+}
+
+void CanSocket::queue(uint32_t id, const uint8_t* data, uint8_t len) {
+  canfd_frame& f = tx_.emplace_back();
+  f = canfd_frame{};
   f.can_id = id;
   f.len = len;
   f.flags = CANFD_BRS;
   std::memcpy(f.data, data, len);
-  for (;;) {
-    const ssize_t n = ::write(fd_, &f, CANFD_MTU);
-    if (n == static_cast<ssize_t>(CANFD_MTU)) return true;
-    if (n < 0 && (errno == ENOBUFS || errno == EAGAIN) && can_now_us() < deadline_us) {
+}
+
+int CanSocket::flush(int64_t deadline_us) {
+  const size_t n = tx_.size();
+  std::vector<mmsghdr> m(n);
+  std::vector<iovec> v(n);
+  for (size_t i = 0; i < n; ++i) {
+    v[i] = iovec{&tx_[i], CANFD_MTU};
+    m[i] = mmsghdr{};
+    m[i].msg_hdr.msg_iov = &v[i];
+    m[i].msg_hdr.msg_iovlen = 1;
+  }
+  size_t sent = 0;
+  int dropped = 0;
+  while (sent < n) {
+    const int r = ::sendmmsg(fd_, m.data() + sent, static_cast<unsigned>(n - sent), 0);
+    if (r > 0) {
+      sent += static_cast<size_t>(r);
+      continue;
+    }
+    if (r < 0 && (errno == ENOBUFS || errno == EAGAIN) && can_now_us() < deadline_us) {
       ++tx_retries_;
       continue;
     }
-    ++tx_dropped_;
-    return false;
+    ++tx_dropped_;  // this frame is lost; the rest still go
+    ++dropped;
+    ++sent;
   }
+  tx_.clear();
+  return dropped;
 }
 
 bool CanSocket::read(canfd_frame* f) {
   for (;;) {
-    const ssize_t n = ::read(fd_, f, sizeof *f);
-    if (n < 0) return false;  // EAGAIN: nothing (or an error: treated alike, the loop goes on)
-    if (n != static_cast<ssize_t>(CANFD_MTU) && n != static_cast<ssize_t>(CAN_MTU)) continue;
+    if (rx_next_ == rx_count_) {
+      if (rx_empty_) {  // the last look found the socket empty: say so once, look next time
+        rx_empty_ = false;
+        rx_count_ = rx_next_ = 0;
+        return false;
+      }
+      mmsghdr m[kRxBatch] = {};
+      iovec v[kRxBatch];
+      for (int i = 0; i < kRxBatch; ++i) {
+        v[i] = iovec{&rx_[i], sizeof rx_[i]};
+        m[i].msg_hdr.msg_iov = &v[i];
+        m[i].msg_hdr.msg_iovlen = 1;
+      }
+      const int r = ::recvmmsg(fd_, m, kRxBatch, MSG_DONTWAIT, nullptr);
+      rx_next_ = 0;
+      rx_count_ = r > 0 ? r : 0;
+      if (rx_count_ == 0) return false;  // EAGAIN: nothing (or an error: treated alike, the loop goes on)
+      rx_empty_ = rx_count_ < kRxBatch;
+      for (int i = 0; i < rx_count_; ++i) rx_len_[i] = static_cast<int>(m[i].msg_len);
+    }
+    const int n = rx_len_[rx_next_];
+    *f = rx_[rx_next_++];
+    if (n != static_cast<int>(CANFD_MTU) && n != static_cast<int>(CAN_MTU)) continue;
     if (f->can_id & CAN_ERR_FLAG) {
       ++error_frames_;
       continue;

@@ -77,6 +77,10 @@ void CanTransport::send(int bus, const TxFrame& f, int64_t deadline_us) {
   buses_[static_cast<size_t>(bus)]->send(f.id, f.data, f.len, deadline_us);
 }
 
+void CanTransport::queue(int bus, const TxFrame& f) {
+  buses_[static_cast<size_t>(bus)]->queue(f.id, f.data, f.len);
+}
+
 void CanTransport::apply_faults(int64_t step) {
   const double t = static_cast<double>(step) * options_.step_s + 1e-9;
   for (size_t i = 0; i < options_.faults.size(); ++i) {
@@ -106,33 +110,33 @@ void CanTransport::publish(const exemplar::joint_state_t& m) {
     pending_count_ = 0;
   }
   apply_faults(m.step);
-  const int64_t deadline = can_now_us() + kTxBudgetUs;
   if (bad_frame_steps_left_ > 0) {
     --bad_frame_steps_left_;
     for (int b = 0; b < kCanBuses; ++b) {
       const int j = exemplar_can_buses[b].joints[0];
       TxFrame f = feedback_frame(j, static_cast<uint8_t>(m.step & 0xFF), true, false, 0, 0, 0);
       f.len = 5;  // FEEDBACK is 8 bytes
-      send(b, f, deadline);
+      queue(b, f);
       f.id = EXEMPLAR_CAN_ID(exemplar_can_joints[j].node_id, kUnusedCmd);
       f.len = 8;
-      send(b, f, deadline);
+      queue(b, f);
     }
   }
   if (m.step % kHeartbeatSteps == 0) {
     for (int j = 0; j < kCanJoints; ++j)
-      if (!drives_.status(j).silent) send(exemplar_can_joints[j].bus, heartbeat_frame(j, drives_.status(j), heartbeat_counter_), deadline);
-    send(EXEMPLAR_CAN_BUS_TORSO, vision_heartbeat_frame(vision_counter_++), deadline);
+      if (!drives_.status(j).silent) queue(exemplar_can_joints[j].bus, heartbeat_frame(j, drives_.status(j), heartbeat_counter_));
+    queue(EXEMPLAR_CAN_BUS_TORSO, vision_heartbeat_frame(vision_counter_++));
     ++heartbeat_counter_;
   }
   for (int j = 0; j < kCanJoints && j < m.num_joints; ++j) {
     const DriveStatus& s = drives_.status(j);
     if (s.silent) continue;
     const bool limp = ((m.drive_flags >> j) & 1) != 0 || s.limp;
-    send(exemplar_can_joints[j].bus,
-         feedback_frame(j, static_cast<uint8_t>(m.step & 0xFF), limp, s.error_bits != 0, m.position[j], m.velocity[j], m.torque[j]),
-         deadline);
+    queue(exemplar_can_joints[j].bus,
+          feedback_frame(j, static_cast<uint8_t>(m.step & 0xFF), limp, s.error_bits != 0, m.position[j], m.velocity[j], m.torque[j]));
   }
+  const int64_t deadline = can_now_us() + kTxBudgetUs;
+  for (auto& bus : buses_) bus->flush(deadline);  // one sendmmsg per bus (can_socket.hpp)
 }
 
 void CanTransport::publish(const exemplar::box_state_t& m) {

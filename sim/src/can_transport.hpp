@@ -70,6 +70,7 @@ class CanTransport : public Transport {
   void compose_if_ready(int64_t now_us);
   void apply_faults(int64_t step);
   void send(int bus, const TxFrame& f, int64_t deadline_us);
+  void queue(int bus, const TxFrame& f);  // sent by the flush at the end of publish(joint_state_t)
 
   CanOptions options_;
   LcmTransport lcm_;

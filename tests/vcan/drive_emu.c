@@ -383,27 +383,42 @@ static int echo(int argc, char **argv)
     return 0;
 }
 
+/* Floods in batches of FLOOD_BATCH frames per sendmmsg: under user-mode Linux each
+ * system call costs tens of microseconds (tests/vcan/README.md), and one write
+ * plus one clock read per frame held a flooder to ~5000 frames/s there. */
+#define FLOOD_BATCH 32
 static int flood(int argc, char **argv)
 {
-    int s;
+    int s, i;
     double t0, t_end;
     unsigned long sent = 0, full = 0;
-    struct canfd_frame f;
+    struct canfd_frame f[FLOOD_BATCH];
+    struct mmsghdr m[FLOOD_BATCH];
+    struct iovec v[FLOOD_BATCH];
     if (argc < 5) return 2;
     s = open_if(argv[2], 0);
-    memset(&f, 0, sizeof f);
-    f.can_id = (canid_t)strtoul(argv[3], NULL, 0);
-    f.len = 8;
-    f.flags = CANFD_BRS;
+    memset(f, 0, sizeof f);
+    memset(m, 0, sizeof m);
+    for (i = 0; i < FLOOD_BATCH; ++i) {
+        f[i].can_id = (canid_t)strtoul(argv[3], NULL, 0);
+        f[i].len = 8;
+        f[i].flags = CANFD_BRS;
+        v[i].iov_base = &f[i];
+        v[i].iov_len = CANFD_MTU;
+        m[i].msg_hdr.msg_iov = &v[i];
+        m[i].msg_hdr.msg_iovlen = 1;
+    }
     t0 = now_s();
     t_end = t0 + atof(argv[4]);
     while (!stop && now_s() < t_end) {
-        f.data[0] = (uint8_t)sent;
-        if (write(s, &f, CANFD_MTU) == (ssize_t)CANFD_MTU) sent++;
-        else full++;
+        int n;
+        for (i = 0; i < FLOOD_BATCH; ++i) f[i].data[0] = (uint8_t)(sent + (unsigned long)i);
+        n = sendmmsg(s, m, FLOOD_BATCH, 0);
+        if (n > 0) sent += (unsigned long)n;
+        if (n < FLOOD_BATCH) full++; /* the queue filled within the batch (or refused it) */
     }
-    printf("flood %s id 0x%03x: %lu frames in %s s (%.0f/s), %lu refused (queue full); t0_us %lld t1_us %lld\n",
-           argv[2], f.can_id, sent, argv[4], (double)sent / atof(argv[4]), full, (long long)(t0 * 1e6),
+    printf("flood %s id 0x%03x: %lu frames in %s s (%.0f/s), %lu batches cut short (queue full); t0_us %lld t1_us %lld\n",
+           argv[2], f[0].can_id, sent, argv[4], (double)sent / atof(argv[4]), full, (long long)(t0 * 1e6),
            (long long)(now_s() * 1e6));
     return 0;
 }

@@ -123,24 +123,60 @@ int can_bus_open(can_bus_t *b, const char *ifnames)
     return 0;
 }
 
+/* Fills bus `bus`'s batch with what waits (one recvmmsg): the number of frames. */
+static unsigned refill(can_bus_t *b, unsigned bus)
+{
+    can_bus_rx_t *r = &b->rx[bus];
+    struct mmsghdr m[CAN_BUS_RX_BATCH];
+    struct iovec v[CAN_BUS_RX_BATCH];
+    unsigned i;
+    int n;
+    memset(m, 0, sizeof m);
+    for (i = 0; i < CAN_BUS_RX_BATCH; ++i) {
+        v[i].iov_base = &r->frame[i];
+        v[i].iov_len = sizeof r->frame[i];
+        m[i].msg_hdr.msg_iov = &v[i];
+        m[i].msg_hdr.msg_iovlen = 1;
+    }
+    n = recvmmsg(b->fd[bus], m, CAN_BUS_RX_BATCH, MSG_DONTWAIT, NULL);
+    r->next = 0;
+    r->count = n > 0 ? (unsigned)n : 0;
+    r->empty = r->count < CAN_BUS_RX_BATCH;
+    for (i = 0; i < r->count; ++i) r->len[i] = m[i].msg_len;
+    return r->count;
+}
+
 int can_bus_read(can_bus_t *b, unsigned bus, can_bus_frame_t *f)
 {
-    struct canfd_frame fr;
+    can_bus_rx_t *r = &b->rx[bus];
     for (;;) {
-        const ssize_t n = read(b->fd[bus], &fr, sizeof fr);
-        if (n < 0) return 0; /* EAGAIN: nothing waits (other errors: nothing to read either) */
-        if (n != (ssize_t)CANFD_MTU && n != (ssize_t)CAN_MTU) {
+        const struct canfd_frame *fr;
+        unsigned n;
+        if (r->next == r->count) {
+            if (r->empty) { /* the last look found the socket empty: say so once, look next time */
+                r->empty = 0;
+                r->count = r->next = 0;
+                return 0;
+            }
+            if (refill(b, bus) == 0) {
+                r->empty = 0;
+                return 0; /* EAGAIN: nothing waits (other errors: nothing to read either) */
+            }
+        }
+        fr = &r->frame[r->next];
+        n = r->len[r->next++];
+        if (n != CANFD_MTU && n != CAN_MTU) {
             b->rx_short++;
             continue;
         }
-        if (fr.can_id & CAN_ERR_FLAG) {
+        if (fr->can_id & CAN_ERR_FLAG) {
             b->error_frames++;
             continue;
         }
         b->rx_frames++;
-        f->id = fr.can_id & CAN_SFF_MASK;
-        f->len = fr.len > 64 ? 64 : fr.len;
-        memcpy(f->data, fr.data, f->len);
+        f->id = fr->can_id & CAN_SFF_MASK;
+        f->len = fr->len > 64 ? 64 : fr->len;
+        memcpy(f->data, fr->data, f->len);
         return 1;
     }
 }
