@@ -1,6 +1,9 @@
 """CAN FD on real (virtual) buses: tests/vcan/run.sh boots one VM (or opens one
 network namespace where the kernel has vcan) for this whole module and runs
 tests/vcan/exchange.py in it; the tests check what it left behind.
+Load tolerated: any that lets the boot finish within run.sh's --timeout-s 240;
+nothing here is timed but the C round trip, whose median must stay under 20 ms
+(200-450 us measured quiet). Seen passing beside one CPU hog per core (make test-can-hog).
 Never skipped: if vcan cannot be had, the fixture fails with run.sh's reason."""
 import json
 import os

@@ -2,9 +2,10 @@
 (test_closed_loop.py) with the firmware and the simulator on SocketCAN, on the
 example box and the 0.30 x 0.52 m box, with the same success criteria.
 
-One tests/vcan/run.sh boot (a QEMU/TCG VM on a kernel without vcan, else a
-network namespace) with ten vcan buses runs both closed loops at once, each
-`python -m exemplar.run DEMO TARGET --transport can` (python/exemplar/run/can_link.py)
+Under user-mode Linux (tests/vcan/run.sh's way here: one CPU per guest) each
+target gets its own boot with five buses, both boots at once; under QEMU (two
+vCPUs) or in a network namespace one boot with ten buses runs both at once. Each
+run is `python -m exemplar.run DEMO TARGET --transport can` (python/exemplar/run/can_link.py)
 on its own five buses: the real exemplar-fw --transport can --lockstep, the
 real exemplar-sim --transport can --lockstep --brakes playing the 17 drives and
 the vision node, the host measuring the box from BOX_STATE frames, uploading
@@ -13,7 +14,7 @@ candump log of the five buses. The tests judge result.json (the simulator's
 truth, exemplar.run.success) and decode the candump logs on the host with
 exemplar.canbus.decode (Python under TCG decodes ~1000 frames/s; a run has ~160 000).
 
-Then, in the same boot, a short run twice at once, each on its own five buses, each
+Then, in the (first) boot, a short run twice at once, each on its own five buses, each
 the other's load (REPEAT_ARGS: the box perceived from 3 samples, a 0.2 s approach, and a
 drive error at 0.3 s that faults the firmware before START, so ~1.8 s of simulated time
 instead of ~7.5): the host grants the simulated clock over LCM and acts at stated
@@ -21,7 +22,11 @@ simulated times, so the two give the same truth log byte for byte. Its truth_sha
 be checked against an LCM run's instead: over CAN the firmware sees quantised FEEDBACK and
 the drives apply quantised SERVO torques, so the physics is not the LCM run's.
 
--cpu Nehalem: QEMU 7.2's TCG emulates the AVX2/FMA code glibc picks under
+Load tolerated: the lockstep waits for every frame, so a loaded host only
+slows it; the limits are run.sh's --timeout-s (1200 s) and exemplar.run's
+--lockstep-timeout-s 10 (a 10 s absence of a frame). Seen passing beside one
+CPU hog per core (make test-can-hog, tests/vcan/README.md).
+-cpu Nehalem (TCG only): QEMU 7.2's TCG emulates the AVX2/FMA code glibc picks under
 -cpu max slowly; the loop runs ~1.6x faster without it (tests/vcan/README.md).
 Never skipped: if the VM or the namespace cannot be had, the fixture fails with
 run.sh's reason."""
@@ -55,9 +60,30 @@ JOINTS = ["waist_yaw", "waist_pitch", "waist_roll", "r_shoulder_pitch", "r_shoul
 BUSES = ["TORSO", "R_SHOULDER", "R_FOREARM", "L_SHOULDER", "L_FOREARM"]
 
 
-def guest_script(d: pathlib.Path) -> str:
+def way() -> str:
+    r = subprocess.run([str(RUN), "--print-way"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    return r.stdout.strip()
+
+
+def boots(w: str) -> list[list[tuple[list[str], str | None, list[str]]]]:
+    """Per boot, its phases (runs at once, their target, extra arguments), one after the
+    other: one boot per target under UML (one CPU each; the repeats in the first), else
+    one boot for all."""
+    repeats = (REPEATS, "box-example", REPEAT_ARGS)
+    if w == "uml":
+        return [[([TARGETS[0]], None, []), repeats], [([TARGETS[1]], None, [])]]
+    return [[(TARGETS, None, []), repeats]]
+
+
+def interfaces(target: str, w: str) -> list[str]:
+    i = next(names.index(target) for boot in boots(w) for names, _, _ in boot if target in names)
+    return [f"vcan{5 * i + b}" for b in range(5)]
+
+
+def guest_script(d: pathlib.Path, phases) -> str:
     lines = [f"cd {ROOT}"]
-    for names, target, extra in ((TARGETS, None, []), (REPEATS, "box-example", REPEAT_ARGS)):
+    for names, target, extra in phases:
         for i, t in enumerate(names):
             ifs = ",".join(f"vcan{5 * i + b}" for b in range(5))
             lines.append(f"EXEMPLAR_CAN_IF={ifs} {sys.executable} -m exemplar.run {ROOT}/data/demonstration.json "
@@ -77,36 +103,46 @@ def out(tmp_path_factory):
     if not shutil.which("candump"):
         pytest.fail("candump not found: install can-utils (tools/apt-packages.txt)", pytrace=False)
     d = tmp_path_factory.mktemp("closed-loop-can")
-    (d / "guest.sh").write_text(guest_script(d))
+    w = way()
     t0 = time.monotonic()
-    # Quiet 2-core host: ~8 min for both runs under TCG. With a second closed loop
-    # beside it, it ran past 10 min; 20 min holds that load with room.
-    r = subprocess.run([str(RUN), "--buses", "10", "--rw", str(d), "--timeout-s", "1200", "--", "bash", str(d / "guest.sh")],
-                       capture_output=True, text=True, timeout=1260,
-                       env={**os.environ, "EXEMPLAR_VCAN_CPU": os.environ.get("EXEMPLAR_VCAN_CPU", "Nehalem"),
-                            "EXEMPLAR_VCAN_TIMES": "1"})
+    # Quiet 2-core host: ~8 min for both runs under TCG, ~2 min under UML. With a second
+    # closed loop beside it, TCG ran past 10 min; 20 min holds that load with room.
+    procs = []
+    for k, phases in enumerate(boots(w)):
+        (d / f"guest{k}.sh").write_text(guest_script(d, phases))
+        buses = 5 * max(len(names) for names, _, _ in phases)
+        procs.append(subprocess.Popen(
+            [str(RUN), "--buses", str(buses), "--rw", str(d), "--timeout-s", "1200", "--", "bash", str(d / f"guest{k}.sh")],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            env={**os.environ, "EXEMPLAR_VCAN_CPU": os.environ.get("EXEMPLAR_VCAN_CPU", "Nehalem"),
+                 "EXEMPLAR_VCAN_TIMES": "1"}))
+    ran = [(p, *p.communicate(timeout=1260)) for p in procs]
     wall = time.monotonic() - t0
     outs = {t: (d / f"{t}.out").read_text() if (d / f"{t}.out").exists() else "(no output)" for t in TARGETS}
-    if r.returncode != 0 or not all((d / f"{t}.rc").exists() for t in TARGETS):
-        pytest.fail(f"tests/vcan/run.sh (closed loop over CAN) exited {r.returncode}:\n{r.stdout}\n{r.stderr}\n"
+    if any(p.returncode != 0 for p, _, _ in ran) or not all((d / f"{t}.rc").exists() for t in TARGETS):
+        pytest.fail("tests/vcan/run.sh (closed loop over CAN) exited "
+                    + ", ".join(f"{p.returncode}:\n{o}\n{e}" for p, o, e in ran) + "\n"
                     + "\n".join(f"--- {t}:\n{o[-3000:]}" for t, o in outs.items()), pytrace=False)
-    # decode both candump logs on the host, at once; the second run's buses vcan5..9 are
+    # decode both candump logs on the host, at once; a run on buses vcan5..9 has them
     # renamed vcan0..4 first, so can_decode checks every frame is on its DBC bus
     decs = {}
-    for i, t in enumerate(TARGETS):
+    for t in TARGETS:
         log = d / t / "candump.log"
-        if i:
+        shift = int(interfaces(t, w)[0][4:])
+        if shift:
             text = log.read_text()
             log = d / t / "candump-vcan0-4.log"
-            log.write_text(re.sub(r" vcan(\d+) ", lambda m: f" vcan{int(m.group(1)) - 5 * i} ", text))
+            log.write_text(re.sub(r" vcan(\d+) ", lambda m: f" vcan{int(m.group(1)) - shift} ", text))
         decs[t] = subprocess.Popen([sys.executable, "-m", "exemplar.canbus.decode", str(log)],
                                    stdout=open(d / t / "candump.txt", "w"), stderr=subprocess.PIPE, text=True)
     for t, p in decs.items():
         _, err = p.communicate(timeout=120)
         (d / t / "candump.decode.txt").write_text(f"exit {p.returncode}\n{err}")
-    print(f"\nclosed loop over CAN, {', '.join(TARGETS)} in one boot: {wall:.0f} s wall\n{r.stderr[-400:]}")
+    print(f"\nclosed loop over CAN, {', '.join(TARGETS)} in {len(ran)} boot(s) ({w}): {wall:.0f} s wall\n"
+          + "".join(e[-400:] for _, _, e in ran))
     for t in TARGETS:
         print(f"--- {t}\n" + "\n".join(outs[t].splitlines()[-14:]))
+    (d / "way").write_text(w)
     return d
 
 
@@ -129,7 +165,7 @@ def test_the_task_succeeds_over_can(out, target):
     assert res["checks"]["firmware faults"]["value"] == 0
     assert res["final_state"] == "DONE"
     can = res["can"]
-    assert can["interfaces"] == [f"vcan{5 * TARGETS.index(target) + b}" for b in range(5)]
+    assert can["interfaces"] == interfaces(target, (out / "way").read_text())
     assert can["rx_errors"] == 0 and can["can_tx_dropped"] == 0 and can["fault_node"] == 0
     # the box was measured from BOX_STATE frames and the plan went over CAN in 60-byte frames
     assert can["box_state_frames"] >= 20

@@ -7,6 +7,12 @@ judge what it left: every FW_STATUS frame decoded, the drives' per-step log of w
 they sent and what SERVO frames came back, candump logs, the firmware's stderr.
 The torques of the lockstep run are then checked against the same firmware over LCM
 (a private network namespace here), fed the same inputs and commands at the same cycles.
+Load tolerated: the lockstep scenarios wait for every frame, so load only slows them
+(run.sh's --timeout-s 200 bounds the boot); the silent drive may fault one cycle early
+if a stalled drive missed the step timeout; under the flood the lockstep must keep a
+quarter of its rate before it, and the timer loop no gap of 0.5 s. Seen passing beside
+one CPU hog per core (make test-can-hog, tests/vcan/README.md). It asks run.sh for
+--realtime (not UML's one CPU).
 Never skipped: if vcan or a namespace cannot be had, the fixture fails with the reason."""
 import json
 import math
@@ -47,7 +53,9 @@ def out(tmp_path_factory, plan_file, fw):
         pytest.fail(f"{EMU} is missing: build with `make` first", pytrace=False)
     d = tmp_path_factory.mktemp("fw-can")
     shutil.copy(plan_file, d / "plan.bin")  # the VM's /tmp is its own: the plan goes in the shared dir
-    r = subprocess.run([str(RUN), "--buses", "5", "--rw", str(d), "--timeout-s", "200", "--",
+    # --realtime: the timer scenario, and a flooder beside the loop, need more than UML's one
+    # CPU (under UML the flooder reached 3637 frames/s of the 5000 asked; tests/vcan/README.md)
+    r = subprocess.run([str(RUN), "--buses", "5", "--realtime", "--rw", str(d), "--timeout-s", "200", "--",
                         sys.executable, str(ROOT / "tests" / "vcan" / "fw_scenarios.py"), str(d / "plan.bin"), str(d)],
                        capture_output=True, text=True, timeout=260)
     (d / "run.log").write_text(r.stdout + r.stderr)

@@ -12,6 +12,11 @@ with the DBC and compare with the simulator's --log-truth file:
             cleared by REQUEST CLEAR_ERRORS, bad_frames@0.25, drive_silent:17@0.45,
             a bad SERVO_TORSO and an unknown id from the stand-in
   realtime  0.25 s at the simulator's own clock, bus r_shoulder muted at steps 80..139
+Load tolerated: the lockstep run waits for frames (up to 3 steps late beside the 33 the
+faults make); the real-time run needs 80 % of the heartbeats and 95 % of the steps in
+the log, and the other buses limp for less than half the muted bus's steps; run.sh's
+--timeout-s 200 bounds the boot. It asks run.sh for --realtime (not UML's one CPU).
+Seen passing beside one CPU hog per core (make test-can-hog, tests/vcan/README.md).
 Never skipped: if vcan cannot be had the fixture fails with run.sh's reason.
 Under QEMU/TCG the simulator manages only ~70-100 steps/s (ODE's floating point
 is emulated), so the real-time run checks the watchdog in steps, not in ms."""
@@ -48,7 +53,8 @@ def out(tmp_path_factory):
         if not b.is_file():
             pytest.fail(f"{b} is missing: build with `make` first", pytrace=False)
     d = tmp_path_factory.mktemp("simcan")
-    r = subprocess.run([str(RUN), "--buses", "5", "--rw", str(d), "--timeout-s", "200", "--", str(RUNS), str(d)],
+    # --realtime: the real-time run needs more than UML's one CPU (tests/vcan/README.md)
+    r = subprocess.run([str(RUN), "--buses", "5", "--realtime", "--rw", str(d), "--timeout-s", "200", "--", str(RUNS), str(d)],
                        capture_output=True, text=True, timeout=260)
     (d / "run.log").write_text(r.stdout + r.stderr)
     if r.returncode != 0:

@@ -147,7 +147,11 @@ def bench_can(target) -> int:
         print(f"closed loop over CAN: NOT MEASURED (tests/vcan/run.sh exit {r.returncode}):\n{r.stdout[-2000:]}{r.stderr[-2000:]}")
         return 1
     c, ph = res["can"], res["can"]["phases_wall_s"]
-    where = f"QEMU/TCG VM, -cpu {cpu}" if c["vm"] else "network namespace"
+    import re
+    m = re.search(r"vcan: way (\w+)", r.stderr)  # run.sh's EXEMPLAR_VCAN_TIMES line
+    w = m.group(1) if m else "?"
+    where = {"tcg": f"QEMU/TCG VM, -cpu {cpu}", "kvm": "QEMU/KVM VM", "uml": "user-mode Linux",
+             "netns": "network namespace"}.get(w, w)
     plan_s = ph["done"] - ph["started"]
     print(f"Closed loop over CAN ({where}; {pathlib.Path(target).stem}, {'SUCCESS' if res['success'] else 'FAILED'}): "
           f"{c['lockstep_steps']} lockstep steps at {c['steps_per_s']:.0f} steps/s = {c['wall_s_per_sim_s']:.1f} s of "
