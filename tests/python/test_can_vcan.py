@@ -118,6 +118,23 @@ def test_run_sh_says_why_it_cannot_run():
         assert r.returncode == 125 and "cannot create vcan interfaces" in r.stderr, r.stderr
 
 
+def test_a_user_mode_linux_that_cannot_boot_falls_back_to_tcg_once_chosen_by_auto():
+    """A UML kernel that dies before the command (here /bin/false as the kernel) is run.sh's
+    problem, not the command's: auto retries the command under TCG; a forced uml says why
+    it cannot run (125). Where the kernel has vcan, auto takes netns and never boots UML."""
+    env = {k: v for k, v in os.environ.items() if k != "EXEMPLAR_VCAN_MODE"}
+    if subprocess.run([str(RUN), "--print-way"], capture_output=True, text=True, env=env).stdout.strip() != "uml":
+        pytest.skip("run.sh's auto does not take user-mode Linux on this machine")
+    env["EXEMPLAR_VCAN_UML"] = "/bin/false"
+    r = subprocess.run([str(RUN), "--", "bash", "-c", "echo $EXEMPLAR_VCAN_WAY; exit 3"],
+                       capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 3 and r.stdout == "tcg\n", (r.returncode, r.stdout, r.stderr)
+    assert "did not start the command" in r.stderr and "taking tcg" in r.stderr, r.stderr
+    r = subprocess.run([str(RUN), "--", "true"], capture_output=True, text=True,
+                       env={**env, "EXEMPLAR_VCAN_MODE": "uml"}, timeout=60)
+    assert r.returncode == 125 and "CANNOT RUN" in r.stderr, r.stderr
+
+
 def test_plan_upload_over_can(out):
     """Block transfer over vcan: clean, cut (never complete, probe says how far) and resumed, corrupt (refused)."""
     from exemplar.canbus.layout import Layout

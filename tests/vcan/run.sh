@@ -89,6 +89,7 @@ uml_kernel() {  # prints the UML kernel and its module directory if both are the
   return 1
 }
 
+chosen_by=$mode  # auto, vm: run.sh chose the way (a UML that cannot boot falls back to TCG)
 if [[ $mode == auto ]]; then
   if kernel_has_vcan; then mode=netns; else mode=vm; fi
 fi
@@ -209,6 +210,14 @@ run_guest() {  # $1: the way; leaves rc set, or exits
     cannot "the guest ($what) could not start the command: $(cat "$res/vm-error"). Console: $(tail -n 20 "$res/console.log")"
   fi
   if [[ ! -s $res/rc ]]; then
+    # A user-mode Linux that never reached the command (a kernel that panics on this
+    # host's CPU at boot, say) is not the command's failure: the way auto chose is
+    # retried under TCG, once. A command that started is never run twice.
+    if [[ $1 == uml && ( $chosen_by == auto || $chosen_by == vm ) ]] && ! grep -q 'command starts at' "$res/console.log" 2>/dev/null; then
+      say "user-mode Linux ($what) did not start the command (exit $grc: $(tail -n 3 "$res/qemu.log" | tr '\n' ' ')); taking tcg"
+      run_guest tcg "${@:2}"
+      return
+    fi
     say "CANNOT RUN: the guest ($what) ended without the command's exit status (exit $grc)."
     say "it said: $(tail -n 5 "$res/qemu.log")"
     say "console:"; tail -n 30 "$res/console.log" >&2
