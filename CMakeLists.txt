@@ -11,6 +11,16 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
+# AddressSanitizer + UndefinedBehaviorSanitizer on every C and C++ target of
+# this build (make test-sanitize configures build-sanitize/ with it; docs/hardening.md).
+# Any UB report aborts (no recovery); the frame pointers give whole stacks.
+option(EXEMPLAR_SANITIZE "Build every C and C++ part with -fsanitize=address,undefined" OFF)
+if(EXEMPLAR_SANITIZE)
+  set(EXEMPLAR_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(${EXEMPLAR_SANITIZE_FLAGS})
+  add_link_options(${EXEMPLAR_SANITIZE_FLAGS})
+endif()
+
 # The project .venv (tools/bootstrap.sh); its python draws the plots.
 set(EXEMPLAR_VENV ${CMAKE_SOURCE_DIR}/.venv CACHE PATH "Project Python venv")
 

@@ -8,7 +8,7 @@ OUT   ?= out/demo
 # make demo DEMO=data/strategies: the closed loop plans from a library (default: the shipped demonstration)
 DEMO  ?=
 
-.PHONY: all bootstrap configure build test test-all test-can-hog demo bench fuzz fuzz-replay clean
+.PHONY: all bootstrap configure build test test-all test-can-hog test-sanitize demo bench fuzz fuzz-replay clean
 
 all: build
 
@@ -48,6 +48,11 @@ fuzz-replay: bootstrap
 test-can-hog: build
 	@$(PY) -m pytest -q -m vm --cpu-hog
 
+# Every C and C++ part under ASan + UBSan in build-sanitize/, its ctest and the
+# process tests and one closed loop against it; any report fails (docs/hardening.md).
+test-sanitize: bootstrap
+	@JOBS=$(JOBS) tools/test_sanitize.sh
+
 demo: build
 	@tools/demo.sh $(OUT) $(DEMO)
 
@@ -64,4 +69,4 @@ bench: build
 	@$(PY) -m exemplar.run.bench --can
 
 clean:
-	rm -rf $(BUILD) build-fuzz out
+	rm -rf $(BUILD) build-fuzz build-sanitize out

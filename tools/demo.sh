@@ -19,7 +19,9 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 out=${1:-$root/out/demo}
 demo=${2:-$root/data/demonstration.json}
 library=$root/data/strategies
-plan=$root/build/bin/exemplar-plan
+bin=${EXEMPLAR_BIN_DIR:-build/bin}  # python/exemplar/paths.py: the same override
+[[ $bin == /* ]] || bin=$root/$bin
+plan=$bin/exemplar-plan
 py=$root/.venv/bin/python
 problem=$root/data/example_problem.json
 mkdir -p "$out"

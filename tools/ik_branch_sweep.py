@@ -29,6 +29,8 @@ import sys
 import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "python"))
+from exemplar.paths import BIN  # noqa: E402
 
 
 def hull(points):
@@ -130,7 +132,7 @@ def one(binary: str, demo_path: str, index: int, target: dict) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.split("\n")[0])
     ap.add_argument("demonstrations", nargs="+", help="demonstration JSON files to plan with")
-    ap.add_argument("--plan", default=str(ROOT / "build" / "bin" / "exemplar-plan"), help="exemplar-plan binary")
+    ap.add_argument("--plan", default=str(BIN / "exemplar-plan"), help="exemplar-plan binary")
     ap.add_argument("--objects", type=int, default=150, help="random objects (default 150)")
     ap.add_argument("--seed", type=int, default=12, help="random seed (default 12)")
     ap.add_argument("--jobs", type=int, default=2, help="plans at once (default 2)")

@@ -9,7 +9,8 @@ root=$(cd "$(dirname "$0")/../.." && pwd)
 if [[ ${1:-} != --inside ]]; then
   exec "$root/tests/vcan/run.sh" --buses 5 --timeout-s 240 -- "$0" --inside
 fi
-bin=$root/build/bin
+bin=${EXEMPLAR_BIN_DIR:-build/bin}  # python/exemplar/paths.py: the same override
+[[ $bin == /* ]] || bin=$root/$bin
 ifs=(vcan0 vcan1 vcan2 vcan3 vcan4)
 "$bin/exemplar-sim-can-standin" --lockstep --idle-exit-s 1.5 "${ifs[@]}" 2>/dev/null & sp=$!
 err=$("$bin/exemplar-sim" --transport can --lockstep --lcm-url memq:// --duration-s 1 --command-timeout-s 3 2>&1)

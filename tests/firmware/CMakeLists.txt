@@ -34,11 +34,17 @@ foreach(src ${FW_UNIT_TESTS})
 endforeach()
 
 # nm: the core library, and (must fail) a library that uses malloc and sqrt.
+# The sanitized build (EXEMPLAR_SANITIZE) lets the core call the ASan/UBSan runtime.
+set(FW_NM_SANITIZER_ARG)
+if(EXEMPLAR_SANITIZE)
+  set(FW_NM_SANITIZER_ARG --sanitizer-runtime)
+endif()
 add_test(NAME firmware.nm_core COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/nm_check.sh ${CMAKE_NM}
-         $<TARGET_FILE:exemplar_fw_core>)
+         $<TARGET_FILE:exemplar_fw_core> ${FW_NM_SANITIZER_ARG})
 add_library(exemplar_fw_nm_bad STATIC nm_bad.c)
 set_target_properties(exemplar_fw_nm_bad PROPERTIES ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/nm-negative-control)  # no "core" in the path: the repo hook scans those
-add_test(NAME firmware.nm_check_catches_heap_and_double COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/nm_check.sh
-         ${CMAKE_NM} $<TARGET_FILE:exemplar_fw_nm_bad>)
-set_tests_properties(firmware.nm_check_catches_heap_and_double PROPERTIES WILL_FAIL TRUE LABELS fast)
+# (not WILL_FAIL: that passed on any failure, the path guard's refusal included)
+add_test(NAME firmware.nm_check_catches_heap_and_double COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/nm_check_control.sh
+         ${CMAKE_NM} $<TARGET_FILE:exemplar_fw_nm_bad> ${FW_NM_SANITIZER_ARG})
+set_tests_properties(firmware.nm_check_catches_heap_and_double PROPERTIES LABELS fast)
 set_tests_properties(firmware.nm_core PROPERTIES LABELS fast)

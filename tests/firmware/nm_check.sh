@@ -3,9 +3,12 @@
 # outside itself but memcpy/memset/memmove/memcmp and single-precision libm.
 # No malloc/calloc/realloc/free, no stdio (printf, fprintf, puts, fopen, ...),
 # no double-precision libm (sin cos sqrt exp log pow atan2 fabs floor ceil fmod ...).
-# usage: nm_check.sh NM LIBRARY.a
+# usage: nm_check.sh NM LIBRARY.a [--sanitizer-runtime]
+# --sanitizer-runtime (the EXEMPLAR_SANITIZE build, docs/hardening.md): calls into
+# the ASan/UBSan runtime (__asan_*, __ubsan_*) are allowed too; nothing else is.
 nm=$1
 lib=$2
+sanitizer=${3:-}
 case "$lib" in *core*) ;; *) echo "nm_check: $lib: the core library's path must contain 'core'"; exit 1 ;; esac
 [ -f "$lib" ] || { echo "nm_check: $lib: no such file"; exit 1; }
 defined=$("$nm" -g --defined-only "$lib" 2>/dev/null | awk 'NF >= 3 {print $3}' | sort -u)
@@ -19,6 +22,9 @@ allowed='memcpy memset memmove memcmp sqrtf fabsf floorf ceilf roundf truncf sin
   fmodf fminf fmaxf hypotf'
 status=0
 for s in $external; do
+  if [ "$sanitizer" = --sanitizer-runtime ]; then
+    case "$s" in __asan_*|__ubsan_*) continue ;; esac
+  fi
   for f in $forbidden; do
     if [ "$s" = "$f" ]; then echo "nm_check: $lib uses forbidden symbol $s"; status=1; fi
   done

@@ -11,11 +11,18 @@ import sys
 
 import pytest
 
+from exemplar.paths import BIN
+
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
-CLI = ROOT / "build" / "bin" / "exemplar-plan"
-FW = pathlib.Path(os.environ.get("EXEMPLAR_FW", ROOT / "build" / "bin" / "exemplar-fw"))
+CLI = BIN / "exemplar-plan"
+FW = pathlib.Path(os.environ.get("EXEMPLAR_FW", BIN / "exemplar-fw"))
 sys.path.insert(0, str(HERE))  # so tests can `import spec_reference`
+# make test-sanitize (docs/hardening.md, "Sanitizers"): the sanitized executables write
+# every ASan, LSan or UBSan report into this folder (log_path of ASAN_OPTIONS and
+# UBSAN_OPTIONS), not onto a stderr that a test may discard; a report that appears
+# while a test runs fails that test, and one still there at the end fails the session.
+SANITIZER_LOG_DIR = os.environ.get("EXEMPLAR_SANITIZER_LOG_DIR")
 
 
 def pytest_addoption(parser):
@@ -49,6 +56,32 @@ def pytest_sessionfinish(session):
 def pytest_report_header(config):
     if config.getoption("--cpu-hog"):
         return f"cpu hog: {os.cpu_count()} busy processes (one per core) for the whole session"
+
+
+def sanitizer_reports():
+    return sorted(p for p in pathlib.Path(SANITIZER_LOG_DIR).iterdir() if p.is_file()) if SANITIZER_LOG_DIR else []
+
+
+def _describe(reports):
+    head = reports[0].read_text(errors="replace")[:6000]
+    return f"{len(reports)} sanitizer report(s): {', '.join(map(str, reports))}\n--- {reports[0].name}:\n{head}"
+
+
+@pytest.fixture(autouse=True)
+def no_sanitizer_report():
+    """Under make test-sanitize: no child of this test wrote a sanitizer report."""
+    before = set(sanitizer_reports())
+    yield
+    new = [p for p in sanitizer_reports() if p not in before]
+    if new:
+        pytest.fail(_describe(new), pytrace=False)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    reports = sanitizer_reports()
+    if reports:  # also those written after the last test (children stopped at fixture teardown)
+        print("\n" + _describe(reports), file=sys.stderr)
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
 
 
 @pytest.fixture(scope="session")

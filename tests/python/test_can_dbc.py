@@ -16,12 +16,13 @@ import cantools
 
 from exemplar.canbus import layout as layout_mod
 from exemplar.canbus.layout import CONSTANTS, Layout, attr
+from exemplar.paths import BIN
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 _spec = importlib.util.spec_from_file_location("gen_can_doc", ROOT / "tools" / "codegen" / "gen_can_doc.py")
 can_doc = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(can_doc)
-ROUNDTRIP = ROOT / "build" / "bin" / "exemplar-can-roundtrip"
+ROUNDTRIP = BIN / "exemplar-can-roundtrip"
 URDF = ROOT / "data" / "robot" / "humanoid.urdf"
 FD_SIZES = {0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64}
 ENCODER_17BIT = 2 * math.pi / 2**17  # rad per count of a 17-bit absolute joint encoder

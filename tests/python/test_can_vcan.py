@@ -14,11 +14,13 @@ import sys
 
 import pytest
 
+from exemplar.paths import BIN
+
 pytestmark = pytest.mark.vm  # the CAN tier: vcan, or Debian's kernel under QEMU (make test-all)
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 RUN = ROOT / "tests" / "vcan" / "run.sh"
-PING = ROOT / "build" / "bin" / "exemplar-can-ping"
+PING = BIN / "exemplar-can-ping"
 CUT_FRAMES = 10  # tests/vcan/exchange.py cuts its second upload after this many UPLOAD_DATA frames
 
 

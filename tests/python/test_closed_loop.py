@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 
 from exemplar.formats.fw_codes import Mode, Upload
+from exemplar.paths import BIN
 from exemplar.run.fw_upload import FAULT_BITS, FirmwareLink, FirmwareProcess, STATE_IDS
 
 TARGETS = ["box-example", "box-30x52", "box-tall", "box-wide", "box-heavy", "prism-pentagon", "box-slippery-hands"]
@@ -133,20 +134,20 @@ def test_a_corrupt_plan_upload_is_never_armed(repo_root, tmp_path, ns):
     out = tmp_path / "corrupt"
     out.mkdir()
     plan = out / "plan.bin"
-    subprocess.run([str(repo_root / "build/bin/exemplar-plan"), "plan", str(repo_root / "data/demonstration.json"),
+    subprocess.run([str(BIN / "exemplar-plan"), "plan", str(repo_root / "data/demonstration.json"),
                     str(repo_root / "data/targets/box-30x52.json"), "-o", str(plan)], check=True, capture_output=True)
     good = plan.read_bytes()
     bad = bytearray(good)
     bad[len(bad) // 2] ^= 0x10
     logger = ns.popen([lcm_tool("lcm-logger"), "--lcm-url", ns.url, "-f", str(out / "run.lcm")],
                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    fw = FirmwareProcess(repo_root / "build/bin/exemplar-fw", ["--transport", "lcm", "--lcm-url", ns.url, "--lockstep",
+    fw = FirmwareProcess(BIN / "exemplar-fw", ["--transport", "lcm", "--lcm-url", ns.url, "--lockstep",
                                                               "--quiet"], ns=ns, log_dir=out)
     lc = ns.lcm()
     with ns.entered():
         link = FirmwareLink(lc)
     link.wait_alive(5)
-    sim = ns.popen([str(repo_root / "build/bin/exemplar-sim"), "--lcm-url", ns.url, "--plan", str(plan), "--lockstep",
+    sim = ns.popen([str(BIN / "exemplar-sim"), "--lcm-url", ns.url, "--plan", str(plan), "--lockstep",
                     "--brakes", "--duration-s", "1.0"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         link.wait_status(lambda s: s.joint_state_step >= 0, 5, "the first joint state")

@@ -43,11 +43,12 @@ import time
 
 import pytest
 
+from exemplar.paths import BIN
+
 pytestmark = pytest.mark.vm  # the CAN tier: vcan, or Debian's kernel under QEMU (make test-all)
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 RUN = ROOT / "tests" / "vcan" / "run.sh"
-BIN = ROOT / "build" / "bin"
 TARGETS = ["box-example", "box-30x52"]
 REPEATS = ["repeat-a", "repeat-b"]  # the same short run twice at once
 REPEAT_ARGS = ["--perceive-samples", "3", "--approach-s", "0.2", "--settle-s", "1",

@@ -22,8 +22,9 @@ from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
+from exemplar.paths import BIN
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-BIN = ROOT / "build" / "bin"
 PY = sys.executable
 ENV = {**os.environ, "COLUMNS": "200"}  # argparse wraps less; the parser joins the wrapped lines anyway
 

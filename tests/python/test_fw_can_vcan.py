@@ -26,11 +26,13 @@ import sys
 import numpy as np
 import pytest
 
+from exemplar.paths import BIN
+
 pytestmark = pytest.mark.vm  # the CAN tier: vcan, or Debian's kernel under QEMU (make test-all)
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 RUN = ROOT / "tests" / "vcan" / "run.sh"
-EMU = ROOT / "build" / "bin" / "exemplar-can-drive-emu"
+EMU = BIN / "exemplar-can-drive-emu"
 from conftest import FW  # noqa: E402
 from exemplar.formats.fw_codes import Fault, Mode, Refuse, State, Upload
 

@@ -16,10 +16,11 @@ import pytest
 
 from exemplar.formats.plan_table import (KINDS, Plan, PlanFormatError, Reason, crc32, plan_size, read_plan,
                                  standard_layout, write_plan)
+from exemplar.paths import BIN
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 # EXEMPLAR_COMMON_TESTS: another build of the test binary (default: the one `make` builds).
-COMMON_TESTS = pathlib.Path(os.environ.get("EXEMPLAR_COMMON_TESTS", ROOT / "build" / "bin" / "exemplar-common-tests"))
+COMMON_TESTS = pathlib.Path(os.environ.get("EXEMPLAR_COMMON_TESTS", BIN / "exemplar-common-tests"))
 
 
 @pytest.fixture(scope="module")

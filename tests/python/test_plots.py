@@ -20,6 +20,8 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
+from exemplar.paths import BIN
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tools"))
 
@@ -301,7 +303,7 @@ def test_sweep_malformed(tmp_path):
 
 # ----------------------------------------------------------------------------- with the real planner
 
-CLI = ROOT / "build" / "bin" / "exemplar-plan"
+CLI = BIN / "exemplar-plan"
 
 
 def test_plot_of_real_planner_output(tmp_path):

@@ -29,13 +29,15 @@ import sys
 
 import pytest
 
+from exemplar.paths import BIN
+
 pytestmark = pytest.mark.vm  # the CAN tier: vcan, or Debian's kernel under QEMU (make test-all)
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 RUN = ROOT / "tests" / "vcan" / "run.sh"
 RUNS = ROOT / "tests" / "sim" / "can_vcan_runs.sh"
-SIM = ROOT / "build" / "bin" / "exemplar-sim"
-STANDIN = ROOT / "build" / "bin" / "exemplar-sim-can-standin"
+SIM = BIN / "exemplar-sim"
+STANDIN = BIN / "exemplar-sim-can-standin"
 sys.path.insert(0, str(ROOT / "python"))
 from exemplar.canbus.decode import decode_file  # noqa: E402
 from exemplar.canbus.layout import Layout  # noqa: E402

@@ -27,9 +27,11 @@ import time
 
 import pytest
 
+from exemplar.paths import BIN
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-SIM = ROOT / "build" / "bin" / "exemplar-sim"
-PLANNER = ROOT / "build" / "bin" / "exemplar-plan"
+SIM = BIN / "exemplar-sim"
+PLANNER = BIN / "exemplar-plan"
 sys.path.insert(0, str(ROOT / "tools"))
 from exemplar.procs.isolation import isolate  # noqa: E402
 from exemplar.procs.process import stop_process  # noqa: E402

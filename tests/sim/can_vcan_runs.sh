@@ -17,7 +17,9 @@
 set -u
 out=$1; shift
 runs=("$@"); ((${#runs[@]})) || runs=(lockstep realtime)
-bin=$(cd "$(dirname "$0")/../../build/bin" && pwd)
+root=$(cd "$(dirname "$0")/../.." && pwd)
+bin=${EXEMPLAR_BIN_DIR:-build/bin}  # python/exemplar/paths.py: the same override
+[[ $bin == /* ]] || bin=$root/$bin
 ifs=(vcan0 vcan1 vcan2 vcan3 vcan4)
 status=0
 

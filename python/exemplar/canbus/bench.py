@@ -14,10 +14,11 @@ import subprocess
 import sys
 
 from exemplar.canbus import bus_load
+from exemplar.paths import BIN
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
 RUN = ROOT / "tests" / "vcan" / "run.sh"
-PING = ROOT / "build" / "bin" / "exemplar-can-ping"
+PING = BIN / "exemplar-can-ping"
 
 
 def round_trip(count):

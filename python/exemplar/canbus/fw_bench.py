@@ -19,10 +19,12 @@ import subprocess
 import sys
 import tempfile
 
+from exemplar.paths import BIN
+
 ROOT = pathlib.Path(__file__).resolve().parents[3]
 RUN = ROOT / "tests" / "vcan" / "run.sh"
-FW = ROOT / "build" / "bin" / "exemplar-fw"
-EMU = ROOT / "build" / "bin" / "exemplar-can-drive-emu"
+FW = BIN / "exemplar-fw"
+EMU = BIN / "exemplar-can-drive-emu"
 
 
 def script(d, steps, seconds):
