@@ -33,6 +33,16 @@ foreach(src ${FW_UNIT_TESTS})
   set_tests_properties(firmware.${name} PROPERTIES LABELS fast)
 endforeach()
 
+# The Linux port's LCM transport frees what it allocates (malloc and free wrapped at link time).
+add_executable(fw_port_lcm_transport_close port_lcm_transport_close.c)
+target_include_directories(fw_port_lcm_transport_close PRIVATE ${CMOCKA_INCLUDE})
+target_link_libraries(fw_port_lcm_transport_close PRIVATE exemplar_fw_port ${CMOCKA_LIB}
+  -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free)
+target_compile_options(fw_port_lcm_transport_close PRIVATE -std=c99 -Wall -Wextra -Werror)
+set_target_properties(fw_port_lcm_transport_close PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME firmware.port_lcm_transport_close COMMAND fw_port_lcm_transport_close)
+set_tests_properties(firmware.port_lcm_transport_close PROPERTIES LABELS fast)
+
 # nm: the core library, and (must fail) a library that uses malloc and sqrt.
 # The sanitized build (EXEMPLAR_SANITIZE) lets the core call the ASan/UBSan runtime.
 set(FW_NM_SANITIZER_ARG)

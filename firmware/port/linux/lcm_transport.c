@@ -23,6 +23,12 @@
 
 static lcm_t *g_lcm;
 static app_t *g_app;
+/* The four subscriptions: lcm-gen's wrappers malloc each one, and only their
+ * _unsubscribe frees it (lcm_destroy does not), so close() hands them back. */
+static exemplar_joint_state_t_subscription_t *g_sub_joint_state;
+static exemplar_box_state_t_subscription_t *g_sub_box_state;
+static exemplar_fw_command_t_subscription_t *g_sub_command;
+static exemplar_plan_chunk_t_subscription_t *g_sub_chunk;
 
 /* 2^53 us: x 1000 stays below INT64_MAX (9.007e18 < 9.223e18), and wall-clock
  * stamps (real time: 1.8e15 us since 1970, past 2^50 = 1.1e15 in 2005) fit. */
@@ -200,10 +206,10 @@ int lcm_transport_open(const char *url, app_t *app, app_transport_t *tx)
 
 void lcm_transport_subscribe(void)
 {
-    exemplar_joint_state_t_subscribe(g_lcm, "EXEMPLAR_JOINT_STATE", on_joint_state, NULL);
-    exemplar_box_state_t_subscribe(g_lcm, "EXEMPLAR_BOX_STATE", on_box_state, NULL);
-    exemplar_fw_command_t_subscribe(g_lcm, "EXEMPLAR_FW_COMMAND", on_command, NULL);
-    exemplar_plan_chunk_t_subscribe(g_lcm, "EXEMPLAR_PLAN_CHUNK", on_chunk, NULL);
+    g_sub_joint_state = exemplar_joint_state_t_subscribe(g_lcm, "EXEMPLAR_JOINT_STATE", on_joint_state, NULL);
+    g_sub_box_state = exemplar_box_state_t_subscribe(g_lcm, "EXEMPLAR_BOX_STATE", on_box_state, NULL);
+    g_sub_command = exemplar_fw_command_t_subscribe(g_lcm, "EXEMPLAR_FW_COMMAND", on_command, NULL);
+    g_sub_chunk = exemplar_plan_chunk_t_subscribe(g_lcm, "EXEMPLAR_PLAN_CHUNK", on_chunk, NULL);
     /* Only these four reach this process (lcm_channel_filter.h): without the filter every
      * step also woke it for the simulator's sim_truth_t and its own joint_command_t, status
      * and telemetry looped back. EXEMPLAR_LCM_FILTER=0 leaves it off (for A/B timing). */
@@ -219,6 +225,16 @@ void lcm_transport_subscribe(void)
 
 void lcm_transport_close(void)
 {
-    if (g_lcm) lcm_destroy(g_lcm);
+    if (g_lcm) {
+        if (g_sub_joint_state) exemplar_joint_state_t_unsubscribe(g_lcm, g_sub_joint_state);
+        if (g_sub_box_state) exemplar_box_state_t_unsubscribe(g_lcm, g_sub_box_state);
+        if (g_sub_command) exemplar_fw_command_t_unsubscribe(g_lcm, g_sub_command);
+        if (g_sub_chunk) exemplar_plan_chunk_t_unsubscribe(g_lcm, g_sub_chunk);
+        lcm_destroy(g_lcm);
+    }
+    g_sub_joint_state = NULL;
+    g_sub_box_state = NULL;
+    g_sub_command = NULL;
+    g_sub_chunk = NULL;
     g_lcm = NULL;
 }
