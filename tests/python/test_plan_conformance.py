@@ -15,11 +15,12 @@ import pytest
 from exemplar.formats import plan_conformance as pc
 from exemplar.formats.plan_table import PlanFormatError, read_plan, robot_identity
 from exemplar.formats.urdf import Robot
+from exemplar.paths import BIN
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 CORPUS = ROOT / "tests" / "data" / "plan-conformance"
 URDF = ROOT / "data" / "robot" / "humanoid.urdf"
-FW_CHECK = ROOT / "build" / "bin" / "exemplar-fw-plan-check"
+FW_CHECK = BIN / "exemplar-fw-plan-check"
 ROWS = range(1, 17)  # the rows of docs/plan-format.md's validation table
 
 
