@@ -12,11 +12,16 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 # AddressSanitizer + UndefinedBehaviorSanitizer on every C and C++ target of
-# this build (make test-sanitize configures build-sanitize/ with it; docs/hardening.md).
-# Any UB report aborts (no recovery); the frame pointers give whole stacks.
+# this build (make test-sanitize configures build-sanitize/ with it; docs/hardening.md,
+# "Sanitizers"). UB traps (an illegal instruction at the check, which ASan reports
+# with its stack into the run's report folder): GCC's separate UBSan runtime ignores
+# log_path beside ASan's and only prints to stderr, where a test may drop it.
+# No vptr check: GCC 12 instruments the call through a pointer to member function
+# in LCM's C++ header wrongly (a report, or a crash, on correct code; clang's is clean).
 option(EXEMPLAR_SANITIZE "Build every C and C++ part with -fsanitize=address,undefined" OFF)
 if(EXEMPLAR_SANITIZE)
-  set(EXEMPLAR_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  set(EXEMPLAR_SANITIZE_FLAGS -fsanitize=address,undefined -fno-sanitize=vptr -fsanitize-undefined-trap-on-error
+      -fno-omit-frame-pointer)
   add_compile_options(${EXEMPLAR_SANITIZE_FLAGS})
   add_link_options(${EXEMPLAR_SANITIZE_FLAGS})
 endif()

@@ -8,19 +8,24 @@
 #   tools/test_sanitize.sh            configure, build, ctest, pytest
 #   SAN_BUILD=DIR JOBS=N              another build folder, parallelism
 #   SAN_PYTEST="tests/python/x.py"    another pytest selection
+#   SAN_STEPS="ctest pytest"          only these of: build ctest pytest (default all three)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${SAN_BUILD:-$root/build-sanitize}
 jobs=${JOBS:-$(nproc)}
 py=$root/.venv/bin/python
+steps=" ${SAN_STEPS:-build ctest pytest} "
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$root}
 t0=$(date +%s)
 
 # RelWithDebInfo: -O2 (the shipped -O3's behaviour, nearly) with line numbers in the reports.
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-cmake -S "$root" -B "$build" -G Ninja -DEXEMPLAR_VENV="$root/.venv" -DEXEMPLAR_SANITIZE=ON \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" >/dev/null
-cmake --build "$build" -j "$jobs"
+if [[ $steps == *" build "* ]]; then
+  cmake -S "$root" -B "$build" -G Ninja -DEXEMPLAR_VENV="$root/.venv" -DEXEMPLAR_SANITIZE=ON \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" >/dev/null
+  cmake --build "$build" -j "$jobs"
+fi
 t1=$(date +%s)
 
 # One folder for every report; world-writable (sticky, like /tmp) for the
@@ -30,9 +35,9 @@ rm -rf "$reports"
 mkdir -p "$reports"
 chmod 1777 "$reports"
 supp=$root/tools/sanitizers
-common="halt_on_error=1:exitcode=99:print_stacktrace=1"
-export ASAN_OPTIONS="$common:detect_leaks=1:abort_on_error=0:strict_string_checks=1:check_initialization_order=1:detect_stack_use_after_return=1:log_path=$reports/asan"
-export UBSAN_OPTIONS="$common:log_path=$reports/ubsan:suppressions=$supp/ubsan.supp"
+# UB traps (CMakeLists.txt: -fsanitize-undefined-trap-on-error), so ASan reports it:
+# handle_sigill. No UBSAN_OPTIONS: there is no UBSan runtime to read them.
+export ASAN_OPTIONS="halt_on_error=1:exitcode=99:handle_sigill=1:detect_leaks=1:abort_on_error=0:strict_string_checks=1:check_initialization_order=1:detect_stack_use_after_return=1:log_path=$reports/asan"
 export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
 
 # The process tests, the command lines, and ONE closed loop: the robustness
@@ -47,6 +52,7 @@ default_tests=(
   tests/python/test_plan_cli.py
   tests/python/test_cli_errors.py
   tests/python/test_plan_table.py
+  tests/python/test_plan_conformance.py
   tests/python/test_can_dbc.py
   tests/python/test_command_line_units.py
   tests/python/test_run_orchestrator.py
@@ -57,10 +63,14 @@ read -r -a tests <<< "${SAN_PYTEST:-${default_tests[*]}}"
 
 status=0
 # ctest's one `slow` test is the Cortex-M4F image under QEMU: cross-built, not sanitized.
-ctest --test-dir "$build" --output-on-failure -j "$jobs" -LE slow || status=1
+if [[ $steps == *" ctest "* ]]; then
+  ctest --test-dir "$build" --output-on-failure -j "$jobs" -LE slow || status=1
+fi
 t2=$(date +%s)
-EXEMPLAR_BIN_DIR=$build/bin EXEMPLAR_SANITIZER_LOG_DIR=$reports \
-  "$py" -m pytest -q -p no:cacheprovider -m "not vm and not slow" "${tests[@]}" || status=1
+if [[ $steps == *" pytest "* ]]; then
+  EXEMPLAR_BIN_DIR=$build/bin EXEMPLAR_SANITIZER_LOG_DIR=$reports \
+    "$py" -m pytest -q -p no:cacheprovider -m "not vm and not slow" "${tests[@]}" || status=1
+fi
 t3=$(date +%s)
 
 found=$(find "$reports" -type f | sort)
