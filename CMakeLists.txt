@@ -48,3 +48,21 @@ option(EXEMPLAR_FUZZ "Build the libFuzzer harnesses of fuzz/ (clang)" OFF)
 if(EXEMPLAR_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# The sanitized build compiles its C++ targets as unity builds (make test-sanitize,
+# SAN_UNITY=OFF: file by file): their files share the heavy headers (JSON, CLI11,
+# GoogleTest, ODE), and ASan's -O1 build of them is make test-all's longest step
+# (measured in docs/hardening.md, "Sanitizers"). The C targets stay file by file:
+# their feature-test macros (_GNU_SOURCE) are per file.
+option(EXEMPLAR_SANITIZE_UNITY "With EXEMPLAR_SANITIZE: C++ targets as unity builds" OFF)
+if(EXEMPLAR_SANITIZE AND EXEMPLAR_SANITIZE_UNITY)
+  foreach(dir common robot planner sim tests/common tests/robot tests/planner tests/sim)
+    get_property(dir_targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+    foreach(t IN LISTS dir_targets)
+      get_target_property(type ${t} TYPE)
+      if(type MATCHES "LIBRARY|EXECUTABLE")
+        set_target_properties(${t} PROPERTIES UNITY_BUILD ON)
+      endif()
+    endforeach()
+  endforeach()
+endif()

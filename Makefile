@@ -27,10 +27,13 @@ test: build
 	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) -LE slow
 	@$(PY) -m pytest -q -m "not vm and not slow"
 
-# test-all also replays the fuzz corpora (build-fuzz/, clang: about 1 min cold,
-# 1 s warm), first, so that pytest's summary stays the last line.
+# test-all also replays the fuzz corpora and fuzzes each harness 3 s (build-fuzz/,
+# clang: about 1 min cold), and runs the sanitized build's tests (build-sanitize/,
+# about 4.5 min cold: docs/hardening.md), first, so that pytest's summary stays
+# the last line.
 test-all: build
-	@fuzz/run.sh --replay
+	@fuzz/run.sh --replay --seconds $(or $(FUZZ_SECONDS),3)
+	@JOBS=$(JOBS) tools/test_sanitize.sh
 	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 	@$(PY) -m pytest -q
 

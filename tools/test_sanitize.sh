@@ -18,12 +18,15 @@ steps=" ${SAN_STEPS:-build ctest pytest} "
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$root}
 t0=$(date +%s)
 
-# RelWithDebInfo: -O2 (the shipped -O3's behaviour, nearly) with line numbers in the reports.
+# -O1 -g1 (line tables: the reports' stacks name file and line) and a unity build:
+# measured cold on 2 cores, -O2 -g file by file took 576 s (SAN_FLAGS/SAN_UNITY: others).
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 if [[ $steps == *" build "* ]]; then
   cmake -S "$root" -B "$build" -G Ninja -DEXEMPLAR_VENV="$root/.venv" -DEXEMPLAR_SANITIZE=ON \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" >/dev/null
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS_RELWITHDEBINFO="${SAN_FLAGS:--O1 -g1}" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="${SAN_FLAGS:--O1 -g1}" -DEXEMPLAR_SANITIZE_UNITY="${SAN_UNITY:-ON}" \
+    "${launcher[@]}" >/dev/null
   cmake --build "$build" -j "$jobs"
 fi
 t1=$(date +%s)

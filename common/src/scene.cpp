@@ -18,26 +18,26 @@ namespace {
 
 using nlohmann::json;
 
-[[noreturn]] void bad(const std::string& what) { throw InputError("scene", what); }
+[[noreturn]] void scene_bad(const std::string& what) { throw InputError("scene", what); }
 
 double number(const json& j, const char* key) {
-  if (!j.contains(key)) bad(std::string("missing \"") + key + "\"");
+  if (!j.contains(key)) scene_bad(std::string("missing \"") + key + "\"");
   const json& v = j.at(key);
-  if (!v.is_number() || !std::isfinite(v.get<double>())) bad(std::string("\"") + key + "\" must be a finite number");
+  if (!v.is_number() || !std::isfinite(v.get<double>())) scene_bad(std::string("\"") + key + "\" must be a finite number");
   return v.get<double>();
 }
 
 Eigen::Vector3d vec3(const json& j, const char* key, bool unit) {
-  if (!j.contains(key)) bad(std::string("missing \"") + key + "\"");
+  if (!j.contains(key)) scene_bad(std::string("missing \"") + key + "\"");
   const json& v = j.at(key);
-  if (!v.is_array() || v.size() != 3) bad(std::string("\"") + key + "\" must be an array of 3 numbers");
+  if (!v.is_array() || v.size() != 3) scene_bad(std::string("\"") + key + "\" must be an array of 3 numbers");
   Eigen::Vector3d out;
   for (int i = 0; i < 3; ++i) {
     if (!v[i].is_number() || !std::isfinite(v[i].get<double>()))
-      bad(std::string("\"") + key + "\" must be an array of 3 finite numbers");
+      scene_bad(std::string("\"") + key + "\" must be an array of 3 finite numbers");
     out(i) = v[i].get<double>();
   }
-  if (unit && std::abs(out.norm() - 1) > 1e-6) bad(std::string("\"") + key + "\" must be a unit vector");
+  if (unit && std::abs(out.norm() - 1) > 1e-6) scene_bad(std::string("\"") + key + "\" must be a unit vector");
   return out;
 }
 
@@ -45,7 +45,7 @@ Eigen::Vector3d vec3(const json& j, const char* key, bool unit) {
 
 Scene Scene::load(const std::string& path) {
   std::ifstream in(path);
-  if (!in) bad("cannot read '" + path + "'");
+  if (!in) scene_bad("cannot read '" + path + "'");
   std::ostringstream text;
   text << in.rdbuf();
   return parse(text.str(), path);
@@ -56,14 +56,14 @@ Scene Scene::parse(const std::string& text, const std::string& path) {
   try {
     j = json::parse(text);
   } catch (const json::exception& e) {
-    bad("'" + path + "' is not valid JSON: " + e.what());
+    scene_bad("'" + path + "' is not valid JSON: " + e.what());
   }
-  if (!j.is_object()) bad("the document must be a JSON object");
+  if (!j.is_object()) scene_bad("the document must be a JSON object");
   // (not j.value("format", ""): a format that is not a string threw json's type_error, found by fuzz/)
   if (!j.contains("format") || !j.at("format").is_string() || j.at("format").get<std::string>() != "exemplar-scene")
-    bad("\"format\" must be \"exemplar-scene\"");
+    scene_bad("\"format\" must be \"exemplar-scene\"");
   if (!j.contains("version") || !j.at("version").is_number_integer() || j.at("version").get<int>() != 1)
-    bad("\"version\" must be 1");
+    scene_bad("\"version\" must be 1");
 
   Scene s;
   s.table_height = number(j, "table_height");
@@ -72,17 +72,17 @@ Scene Scene::parse(const std::string& text, const std::string& path) {
   s.up = vec3(j, "up", true);
   s.axis = vec3(j, "axis", true);
   s.gravity = number(j, "gravity");
-  if (!(s.gravity > 0)) bad("\"gravity\" must be positive");
-  if ((s.up - Eigen::Vector3d::UnitZ()).norm() > 1e-6) bad("\"up\" must be [0, 0, 1] (the robot's gravity is -z)");
-  if (std::abs(s.plane_x.dot(s.up)) > 1e-6) bad("\"plane_x\" must be horizontal (perpendicular to \"up\")");
-  if ((s.axis - s.plane_x.cross(s.up)).norm() > 1e-6) bad("\"axis\" must equal plane_x x up");
-  if (std::abs(s.pivot.dot(s.up) - s.table_height) > 1e-6) bad("\"pivot\" must lie on the table top (z = table_height)");
+  if (!(s.gravity > 0)) scene_bad("\"gravity\" must be positive");
+  if ((s.up - Eigen::Vector3d::UnitZ()).norm() > 1e-6) scene_bad("\"up\" must be [0, 0, 1] (the robot's gravity is -z)");
+  if (std::abs(s.plane_x.dot(s.up)) > 1e-6) scene_bad("\"plane_x\" must be horizontal (perpendicular to \"up\")");
+  if ((s.axis - s.plane_x.cross(s.up)).norm() > 1e-6) scene_bad("\"axis\" must equal plane_x x up");
+  if (std::abs(s.pivot.dot(s.up) - s.table_height) > 1e-6) scene_bad("\"pivot\" must lie on the table top (z = table_height)");
 
   if (j.contains("home")) {
     const json& h = j.at("home");
-    if (!h.is_object()) bad("\"home\" must be an object {joint: angle}");
+    if (!h.is_object()) scene_bad("\"home\" must be an object {joint: angle}");
     for (const auto& [name, v] : h.items()) {
-      if (!v.is_number() || !std::isfinite(v.get<double>())) bad("home." + name + " must be a finite number");
+      if (!v.is_number() || !std::isfinite(v.get<double>())) scene_bad("home." + name + " must be a finite number");
       s.home.emplace_back(name, v.get<double>());
     }
   }
@@ -101,10 +101,10 @@ Eigen::VectorXd Scene::home_pose(const RobotDescription& robot) const {
   Eigen::VectorXd q = robot.home();
   for (const auto& [name, angle] : home) {
     const int i = robot.joint_index(name);
-    if (i < 0) bad("home." + name + ": the robot has no such joint");
+    if (i < 0) scene_bad("home." + name + ": the robot has no such joint");
     const JointDescription& j = robot.joints[static_cast<size_t>(i)];
     if (angle < j.lower || angle > j.upper)
-      bad("home." + name + " = " + std::to_string(angle) + " is outside the joint's limits [" +
+      scene_bad("home." + name + " = " + std::to_string(angle) + " is outside the joint's limits [" +
           std::to_string(j.lower) + ", " + std::to_string(j.upper) + "]");
     q(i) = angle;
   }

@@ -27,7 +27,11 @@ add_custom_command(OUTPUT ${FW_SCENARIO}
 add_custom_target(exemplar_fw_scenario ALL DEPENDS ${FW_SCENARIO})
 
 include(matrix.cmake)
-include(cortex-m4/host.cmake)
+# The Cortex-M4F cross build is not instrumented by a sanitizer: a sanitized build
+# (EXEMPLAR_SANITIZE, make test-sanitize) leaves it out.
+if(NOT EXEMPLAR_SANITIZE)
+  include(cortex-m4/host.cmake)
+endif()
 
 # exemplar-fw-plan-check: the core's verdict on plan table files (an upload of
 # each, and a whole-file parse; they must agree), no transport. ctest

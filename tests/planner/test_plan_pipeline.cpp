@@ -15,11 +15,10 @@ using namespace exemplar;
 
 namespace {
 
-const test::Shipped& fx() { return test::shipped(); }
 using test::target_file;
 
 void check_plan(const Plan& plan, const Target& target) {
-  const test::Shipped& f = fx();
+  const test::Shipped& f = test::shipped();
   const size_t n = plan.target.t.size();
   ASSERT_GT(n, 250u);
   const double mu = 0.8 * target.mu_hand.value_or(f.demo.mu_hand);
@@ -65,21 +64,21 @@ TEST(PlanPipeline, ShippedDemonstrationOntoEveryShippedTarget) {
   for (const char* name : {"box-30x52.json", "box-tall.json", "box-wide.json", "box-heavy.json", "prism-pentagon.json"}) {
     SCOPED_TRACE(name);
     const Target target = target_file(name);
-    const Plan plan = make_plan(fx().demo, target, fx().robot, fx().scene);
+    const Plan plan = make_plan(test::shipped().demo, target, test::shipped().robot, test::shipped().scene);
     check_plan(plan, target);
   }
 }
 
 TEST(PlanPipeline, DemonstrationOntoItselfKeepsItsContactsAndTiming) {
   Target self;
-  self.object = fx().demo.object;
-  const Plan plan = make_plan(fx().demo, self, fx().robot, fx().scene);
+  self.object = test::shipped().demo.object;
+  const Plan plan = make_plan(test::shipped().demo, self, test::shipped().robot, test::shipped().scene);
   check_plan(plan, self);
   EXPECT_NEAR(plan.retiming.psi, 1.0, 1e-12);
   EXPECT_NEAR(plan.retiming.phi, 1.0, 1e-12);
-  for (size_t c = 0; c < fx().demo.contacts.size(); ++c) {
-    EXPECT_EQ(plan.regions.contacts[c].chosen->edge, fx().demo.contacts[c].edge);
-    EXPECT_NEAR(plan.regions.contacts[c].chosen->u, fx().demo.contacts[c].u, 1e-12);
+  for (size_t c = 0; c < test::shipped().demo.contacts.size(); ++c) {
+    EXPECT_EQ(plan.regions.contacts[c].chosen->edge, test::shipped().demo.contacts[c].edge);
+    EXPECT_NEAR(plan.regions.contacts[c].chosen->u, test::shipped().demo.contacts[c].u, 1e-12);
   }
 }
 
@@ -91,7 +90,7 @@ TEST(PlanPipeline, InfeasibleTargetNamesTheFailedCheck) {
   flat.object.mass = 5;
   flat.object.depth = 0.3;
   try {
-    make_plan(fx().demo, flat, fx().robot, fx().scene);
+    make_plan(test::shipped().demo, flat, test::shipped().robot, test::shipped().scene);
     FAIL() << "planned an infeasible target";
   } catch (const PlanError& e) {
     EXPECT_EQ(e.check(), "ground role") << e.what();
@@ -101,9 +100,9 @@ TEST(PlanPipeline, InfeasibleTargetNamesTheFailedCheck) {
 TEST(PlanPipeline, FollowsTheDemonstratorsJointsWhenTheFileHasThem) {
   // Demonstrator joints: the home posture with the waist turned 0.25 rad. The IK
   // must keep the hands on their contacts and lean towards that reference.
-  Demonstration demo = fx().demo;
-  const Eigen::VectorXd home = fx().scene.home_pose(fx().robot.description());
-  for (const JointInfo& j : fx().robot.joints()) demo.joint_names.push_back(j.name);
+  Demonstration demo = test::shipped().demo;
+  const Eigen::VectorXd home = test::shipped().scene.home_pose(test::shipped().robot.description());
+  for (const JointInfo& j : test::shipped().robot.joints()) demo.joint_names.push_back(j.name);
   demo.joint_rate = demo.capture_rate;
   for (size_t k = 0; k < demo.t.size(); ++k) {
     std::vector<double> q(home.data(), home.data() + home.size());
@@ -111,8 +110,8 @@ TEST(PlanPipeline, FollowsTheDemonstratorsJointsWhenTheFileHasThem) {
     demo.joint_q.push_back(q);
   }
   const Target target = target_file("box-30x52.json");
-  const Plan plain = make_plan(fx().demo, target, fx().robot, fx().scene);
-  const Plan following = make_plan(demo, target, fx().robot, fx().scene);
+  const Plan plain = make_plan(test::shipped().demo, target, test::shipped().robot, test::shipped().scene);
+  const Plan following = make_plan(demo, target, test::shipped().robot, test::shipped().scene);
   check_plan(following, target);
   // The hands pin most of the arm; the redundant waist yaw moves towards the
   // demonstrator's by a good part of the 0.25 rad offset (measured: 0.13 rad
@@ -124,11 +123,11 @@ TEST(PlanPipeline, FollowsTheDemonstratorsJointsWhenTheFileHasThem) {
 }
 
 TEST(PlanPipeline, DemonstratorJointNamesMustExistOnTheRobot) {
-  Demonstration demo = fx().demo;
+  Demonstration demo = test::shipped().demo;
   demo.joint_names = {"tail_wag"};
   demo.joint_rate = 120;
   demo.joint_q.assign(demo.t.size(), std::vector<double>{0.0});
-  EXPECT_THROW(make_plan(demo, target_file("box-30x52.json"), fx().robot, fx().scene), InputError);
+  EXPECT_THROW(make_plan(demo, target_file("box-30x52.json"), test::shipped().robot, test::shipped().scene), InputError);
 }
 
 TEST(PlanPipeline, ArmClearanceKeepsTheArmsOutOfTheBox) {
@@ -137,13 +136,13 @@ TEST(PlanPipeline, ArmClearanceKeepsTheArmsOutOfTheBox) {
   PlanOptions opt;
   ASSERT_TRUE(opt.arm_clearance);
   const Target target = target_file("box-30x52.json");
-  const Plan plan = make_plan(fx().demo, target, fx().robot, fx().scene, opt);
+  const Plan plan = make_plan(test::shipped().demo, target, test::shipped().robot, test::shipped().scene, opt);
   check_plan(plan, target);
   const Object& o = *plan.target.object;
   double worst = INFINITY;
   for (size_t k = 0; k < plan.target.t.size(); ++k) {
-    const auto box = test::box_faces(o, target.object.depth, plan.target.theta[k], fx().scene);
-    worst = std::min(worst, arm_clearance(fx().robot, plan.q.row(static_cast<Eigen::Index>(k)).transpose(), box, 5));
+    const auto box = test::box_faces(o, target.object.depth, plan.target.theta[k], test::shipped().scene);
+    worst = std::min(worst, arm_clearance(test::shipped().robot, plan.q.row(static_cast<Eigen::Index>(k)).transpose(), box, 5));
   }
   EXPECT_GE(worst, 0.01 - 1e-4) << "m, worst arm clearance from the box over the plan";
 }
@@ -154,7 +153,7 @@ TEST(PlanPipeline, PreloadKeepsEveryActiveHandPressingAfterItsRamp) {
   PlanOptions opt;
   opt.preload_n = 2.0;
   const Target target = target_file("box-30x52.json");
-  const Plan plan = make_plan(fx().demo, target, fx().robot, fx().scene, opt);
+  const Plan plan = make_plan(test::shipped().demo, target, test::shipped().robot, test::shipped().scene, opt);
   check_plan(plan, target);
   for (size_t c = 0; c < plan.target.points.size(); ++c) {
     double on = -1;
@@ -176,23 +175,23 @@ TEST(PlanPipeline, TooFastForAJointIsSlowedByAUniformTimeScale) {
   box.object.mass = 6.3;
   box.object.depth = 0.3;
   box.mu_hand = 0.53;
-  const Plan plan = make_plan(fx().demo, box, fx().robot, fx().scene);
+  const Plan plan = make_plan(test::shipped().demo, box, test::shipped().robot, test::shipped().scene);
   EXPECT_GT(plan.time_scale, 1.05);
   EXPECT_LT(plan.time_scale, 1.2);
   EXPECT_NE(plan.time_scale_reason.find("l_shoulder_yaw"), std::string::npos) << plan.time_scale_reason;
   // The whole plan is slower: its length, its critical point, its contact windows.
-  const double T = fx().demo.t.back() - fx().demo.t.front();
+  const double T = test::shipped().demo.t.back() - test::shipped().demo.t.front();
   EXPECT_NEAR(plan.target.t.back() - plan.target.t.front(), plan.time_scale * T, 0.01);
   EXPECT_NEAR(plan.target.t_critical, plan.time_scale * plan.example.t_critical, 0.011);
-  EXPECT_NEAR(plan.windows[0].t_off, plan.time_scale * fx().demo.contacts[0].t_off, 1e-9);
-  for (size_t j = 0; j < fx().robot.dof(); ++j)
-    EXPECT_LE(plan.qd.col(static_cast<Eigen::Index>(j)).cwiseAbs().maxCoeff(), fx().robot.joints()[j].velocity);
+  EXPECT_NEAR(plan.windows[0].t_off, plan.time_scale * test::shipped().demo.contacts[0].t_off, 1e-9);
+  for (size_t j = 0; j < test::shipped().robot.dof(); ++j)
+    EXPECT_LE(plan.qd.col(static_cast<Eigen::Index>(j)).cwiseAbs().maxCoeff(), test::shipped().robot.joints()[j].velocity);
   for (const ForceSolution& s : plan.target.forces) EXPECT_LT(s.residual, 1e-6);
   // Not allowed to slow: refused, naming the joint, its speed and limit.
   PlanOptions strict;
   strict.max_time_scale = 1.0;
   try {
-    make_plan(fx().demo, box, fx().robot, fx().scene, strict);
+    make_plan(test::shipped().demo, box, test::shipped().robot, test::shipped().scene, strict);
     FAIL() << "planned beyond --max-time-scale";
   } catch (const PlanError& e) {
     EXPECT_EQ(e.check(), "joint velocity");
@@ -202,7 +201,7 @@ TEST(PlanPipeline, TooFastForAJointIsSlowedByAUniformTimeScale) {
 }
 
 TEST(PlanPipeline, UnslowedPlansReportTimeScaleOne) {
-  const Plan plan = make_plan(fx().demo, target_file("box-30x52.json"), fx().robot, fx().scene);
+  const Plan plan = make_plan(test::shipped().demo, target_file("box-30x52.json"), test::shipped().robot, test::shipped().scene);
   EXPECT_EQ(plan.time_scale, 1.0);
   EXPECT_TRUE(plan.time_scale_reason.empty());
 }

@@ -20,7 +20,7 @@ namespace {
 
 const std::string kUrdf = EXEMPLAR_DATA "/robot/humanoid.urdf";
 
-const RobotModel& robot() {
+const RobotModel& humanoid() {
   static const RobotModel r = RobotModel::load(kUrdf);
   return r;
 }
@@ -30,7 +30,7 @@ Eigen::VectorXd zero() { return Eigen::VectorXd::Zero(17); }
 Eigen::VectorXd with(std::initializer_list<std::pair<const char*, double>> set) {
   Eigen::VectorXd q = zero();
   for (const auto& [name, v] : set) {
-    const int i = robot().joint_index(name);
+    const int i = humanoid().joint_index(name);
     EXPECT_GE(i, 0) << name;
     q(i) = v;
   }
@@ -40,7 +40,7 @@ Eigen::VectorXd with(std::initializer_list<std::pair<const char*, double>> set) 
 Eigen::VectorXd random_pose(std::mt19937& rng) {
   Eigen::VectorXd q(17);
   for (int i = 0; i < 17; ++i) {
-    const JointInfo& j = robot().joints()[static_cast<size_t>(i)];
+    const JointInfo& j = humanoid().joints()[static_cast<size_t>(i)];
     q(i) = std::uniform_real_distribution<double>(j.lower, j.upper)(rng);
   }
   return q;
@@ -87,7 +87,7 @@ std::string load_error(const std::string& from, const std::string& to, bool all 
 }  // namespace
 
 TEST(RobotModel, LoadsTheHumanoidInItsJointOrder) {
-  const RobotModel& r = robot();
+  const RobotModel& r = humanoid();
   EXPECT_EQ(r.name(), "exemplar_humanoid");
   ASSERT_EQ(r.dof(), 17u);
   const char* names[] = {"waist_yaw", "waist_pitch", "waist_roll",
@@ -114,7 +114,7 @@ TEST(RobotModel, LoadsTheHumanoidInItsJointOrder) {
 }
 
 TEST(RobotModel, ForwardKinematicsMatchesHandComputedPoses) {
-  const RobotModel& r = robot();
+  const RobotModel& r = humanoid();
   // Shoulders 0.45 m up and 0.20 m out; shoulder to hand centre 0.30 + 0.27 + 0.08.
   EXPECT_VEC_NEAR(r.hand_center(zero(), Hand::Right), Eigen::Vector3d(0, -0.2, -0.2), 1e-12);
   EXPECT_VEC_NEAR(r.hand_center(zero(), Hand::Left), Eigen::Vector3d(0, 0.2, -0.2), 1e-12);
@@ -146,7 +146,7 @@ TEST(RobotModel, ForwardKinematicsMatchesHandComputedPoses) {
 }
 
 TEST(RobotModel, JacobianMatchesFiniteDifferences) {
-  const RobotModel& r = robot();
+  const RobotModel& r = humanoid();
   std::mt19937 rng(7);
   for (int trial = 0; trial < 20; ++trial) {
     const Eigen::VectorXd q = random_pose(rng);
@@ -168,7 +168,7 @@ TEST(RobotModel, JacobianMatchesFiniteDifferences) {
 }
 
 TEST(RobotModel, GravityTorquesAreTheGradientOfPotentialEnergy) {
-  const RobotModel& r = robot();
+  const RobotModel& r = humanoid();
   const double g = 9.81;
   auto potential = [&](const Eigen::VectorXd& q) { return r.mass() * g * r.center_of_mass(q).z(); };
   std::mt19937 rng(11);
@@ -193,7 +193,7 @@ TEST(RobotModel, GravityTorquesAreTheGradientOfPotentialEnergy) {
 }
 
 TEST(RobotModel, InverseDynamicsHasASymmetricPositiveMassMatrix) {
-  const RobotModel& r = robot();
+  const RobotModel& r = humanoid();
   std::mt19937 rng(3);
   for (int trial = 0; trial < 5; ++trial) {
     const Eigen::VectorXd q = random_pose(rng);
@@ -223,7 +223,7 @@ TEST(RobotModel, InverseDynamicsHasASymmetricPositiveMassMatrix) {
 }
 
 TEST(RobotModel, ContactTorquesAreJacobianTransposeForce) {
-  const RobotModel& r = robot();
+  const RobotModel& r = humanoid();
   std::mt19937 rng(5);
   const Eigen::VectorXd q = random_pose(rng);
   const Eigen::Vector3d fr(3, -20, 7), fl(-4, 1, -30);
@@ -245,14 +245,14 @@ TEST(RobotModel, ContactTorquesAreJacobianTransposeForce) {
 }
 
 TEST(RobotModel, CopiesAreIndependentAndAgree) {
-  RobotModel copy = robot();
+  RobotModel copy = humanoid();
   std::mt19937 rng(9);
   const Eigen::VectorXd q = random_pose(rng);
-  EXPECT_VEC_NEAR(copy.hand_center(q, Hand::Left), robot().hand_center(q, Hand::Left), 0.0 + 1e-15);
-  EXPECT_LT((copy.inverse_dynamics(q, q, q) - robot().inverse_dynamics(q, q, q)).norm(), 1e-12);
+  EXPECT_VEC_NEAR(copy.hand_center(q, Hand::Left), humanoid().hand_center(q, Hand::Left), 0.0 + 1e-15);
+  EXPECT_LT((copy.inverse_dynamics(q, q, q) - humanoid().inverse_dynamics(q, q, q)).norm(), 1e-12);
   RobotModel moved = std::move(copy);
-  EXPECT_EQ(moved.identity(), robot().identity());
-  EXPECT_THROW(robot().hand_center(Eigen::VectorXd::Zero(3), Hand::Right), std::invalid_argument);
+  EXPECT_EQ(moved.identity(), humanoid().identity());
+  EXPECT_THROW(humanoid().hand_center(Eigen::VectorXd::Zero(3), Hand::Right), std::invalid_argument);
 }
 
 TEST(RobotModel, LoadErrorsSayWhatIsWrong) {
