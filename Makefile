@@ -8,7 +8,7 @@ OUT   ?= out/demo
 # make demo DEMO=data/strategies: the closed loop plans from a library (default: the shipped demonstration)
 DEMO  ?=
 
-.PHONY: all bootstrap configure build test test-all test-can-hog demo bench fuzz fuzz-replay clean
+.PHONY: all bootstrap configure build test test-all test-can-hog test-sanitize demo bench fuzz fuzz-replay clean
 
 all: build
 
@@ -27,10 +27,13 @@ test: build
 	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) -LE slow
 	@$(PY) -m pytest -q -m "not vm and not slow"
 
-# test-all also replays the fuzz corpora (build-fuzz/, clang: about 1 min cold,
-# 1 s warm), first, so that pytest's summary stays the last line.
+# test-all also replays the fuzz corpora and fuzzes each harness 3 s (build-fuzz/,
+# clang: about 1 min cold), and runs the sanitized build's tests (build-sanitize/,
+# about 4.5 min cold: docs/hardening.md), first, so that pytest's summary stays
+# the last line.
 test-all: build
-	@fuzz/run.sh --replay
+	@fuzz/run.sh --replay --seconds $(or $(FUZZ_SECONDS),3)
+	@JOBS=$(JOBS) tools/test_sanitize.sh
 	@ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 	@$(PY) -m pytest -q
 
@@ -48,6 +51,11 @@ fuzz-replay: bootstrap
 test-can-hog: build
 	@$(PY) -m pytest -q -m vm --cpu-hog
 
+# Every C and C++ part under ASan + UBSan in build-sanitize/, its ctest and the
+# process tests and one closed loop against it; any report fails (docs/hardening.md).
+test-sanitize: bootstrap
+	@JOBS=$(JOBS) tools/test_sanitize.sh
+
 demo: build
 	@tools/demo.sh $(OUT) $(DEMO)
 
@@ -64,4 +72,4 @@ bench: build
 	@$(PY) -m exemplar.run.bench --can
 
 clean:
-	rm -rf $(BUILD) build-fuzz out
+	rm -rf $(BUILD) build-fuzz build-sanitize out
