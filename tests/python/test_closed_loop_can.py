@@ -22,6 +22,12 @@ simulated times, so the two give the same truth log byte for byte. Its truth_sha
 be checked against an LCM run's instead: over CAN the firmware sees quantised FEEDBACK and
 the drives apply quantised SERVO torques, so the physics is not the LCM run's.
 
+And in a boot of its own (run.sh --realtime), the closed loop in real time on box-30x52: the
+firmware on its 1 kHz timer, the simulator on the wall clock; the task succeeds and at most
+0.1 % of cycles miss their deadline, by the firmware's count and as measured on the bus
+(result.json timing["cycle_periods"]). xfail under TCG without booting: measured, TCG cannot
+hold 1 kHz (the numbers at RT_TCG_REASON below, docs/realtime.md).
+
 Load tolerated: the lockstep waits for every frame, so a loaded host only
 slows it; the limits are run.sh's --timeout-s (1200 s) and exemplar.run's
 --lockstep-timeout-s 10 (a 10 s absence of a frame). Seen passing beside one
@@ -40,6 +46,7 @@ import shutil
 import subprocess
 import sys
 import time
+import types
 
 import pytest
 
@@ -229,3 +236,72 @@ def test_the_same_can_run_twice_at_once_gives_the_same_truth(out):
     assert ra == rb and a["checks"] == b["checks"]
     print(f"\nthe short CAN run twice at once: truth {len(truth_a)} bytes, sha256 {ra['truth_sha256'][:16]} both; "
           f"clock grants (ms) {ra['clock_grants_ms']}; wall {a['can']['phases_wall_s']} / {b['can']['phases_wall_s']}")
+
+
+# -- real time over CAN (issue 13 item 5) ------------------------------------------------
+# `python -m exemplar.run DEMO box-30x52 --transport can --realtime` in its own boot (run.sh
+# --realtime: netns where the kernel has vcan, else kvm, else TCG; never UML's one CPU): the
+# firmware on its 1 kHz timer (SCHED_FIFO 80) and the simulator on the wall clock (--fifo),
+# both on one CPU (--rt-cpu auto), the host and candump beside them. result.json's timing
+# has the firmware's deadline misses (overruns) and its periods measured on the bus
+# (timing["cycle_periods"]: SERVO_TORSO receive times in candump.log).
+# Load tolerated (netns, kvm): that of the LCM real-time run (test_closed_loop.py: both parts
+# on one CPU at SCHED_FIFO, 10 of 10 beside one CPU hog per core), not measured over CAN here:
+# this machine's kernel has no vcan and no usable KVM. Its cost: a boot and one ~7.5 s run.
+RT_MISS_BOUND = 0.001  # deadline misses per cycle (the issue's 0.1 %)
+# Measured under TCG (-cpu max, 2 vCPUs on this 2-core host, load ~3, 2026-12-18), 3 runs of
+# box-30x52 under the lock: each refused ARM (no fresh joint state: the simulator stepped
+# 52 steps/s on the wall clock, its longest step 197-331 ms, 56-61 s of wall time slipped);
+# the firmware missed 11.9-14.5 % of its deadlines (on the bus 14.5-17.7 % of cycles more
+# than a period late; period error p50 56-70 us, p99 7.8-11.8 ms, max 40-52 ms). Alone on
+# its timer there (no simulator, no host) the firmware missed 1.4-2.0 % without candump and
+# 17-20 % with candump logging its torso bus. So TCG can never hold 1 kHz here: the
+# simulator's physics is ~20x too slow under emulation, and the firmware's own timer misses
+# ten times the bound. EXEMPLAR_CAN_RT_TCG=1 runs it under TCG anyway (to measure).
+RT_TCG_REASON = ("TCG cannot hold 1 kHz: measured, the real-time simulator steps ~52 steps/s (longest step "
+                 "0.2-0.33 s), so the firmware refuses ARM for lack of a fresh joint state; the firmware misses "
+                 "11.9-14.5 % of deadlines in the loop and 1.4-2.0 % alone, against the 0.1 % bound")
+
+
+def rt_way() -> str:
+    r = subprocess.run([str(RUN), "--realtime", "--print-way"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    return r.stdout.strip()
+
+
+@pytest.fixture(scope="module")
+def rt(tmp_path_factory):
+    w = rt_way()
+    if w == "tcg" and os.environ.get("EXEMPLAR_CAN_RT_TCG") != "1":
+        pytest.xfail(RT_TCG_REASON)
+    d = tmp_path_factory.mktemp("closed-loop-can-rt")
+    t0 = time.monotonic()
+    r = subprocess.run([str(RUN), "--realtime", "--buses", "5", "--rw", str(d), "--timeout-s", "900", "--",
+                        sys.executable, "-m", "exemplar.run", str(ROOT / "data" / "demonstration.json"),
+                        str(ROOT / "data" / "targets" / "box-30x52.json"), "--transport", "can", "--realtime",
+                        "--no-plots", "--out", str(d / "rt")], capture_output=True, text=True, timeout=960)
+    wall = time.monotonic() - t0
+    (d / "rt.out").write_text(r.stdout + r.stderr)
+    print(f"\nreal-time closed loop over CAN ({w}): exit {r.returncode}, {wall:.0f} s wall\n" + r.stdout[-1500:]
+          + "\n".join(ln for ln in r.stderr.splitlines() if "real time over CAN" in ln))
+    return types.SimpleNamespace(dir=d / "rt", way=w, rc=r.returncode, out=r.stdout + r.stderr)
+
+
+def test_the_task_succeeds_over_can_in_real_time_within_the_deadline_bound(rt):
+    p = rt.dir / "result.json"
+    assert p.exists(), f"exit {rt.rc}, no result.json:\n{rt.out[-3000:]}"
+    res = json.loads(p.read_text())
+    failed = {k: c for k, c in res["checks"].items() if not c["ok"]}
+    assert rt.rc == 0 and res["success"] and res["final_state"] == "DONE", f"exit {rt.rc}, failed {failed}\n{rt.out[-3000:]}"
+    assert set(res["checks"]) == CHECKS and res["checks"]["firmware faults"]["value"] == 0
+    t, cp = res["timing"], res["timing"]["cycle_periods"]
+    assert res["can"]["mode"] == "realtime" and not res["reproducibility"]["clocked"]
+    # the run lasted ~8 s of wall time at ~1 kHz: the bus saw nearly every cycle
+    assert cp["periods"] >= 5000 and cp["lost_intervals"] <= 0.01 * cp["periods"], cp
+    assert 990 <= cp["period_mean_us"] <= 1010, cp
+    for k in ("period_error_us_p50", "period_error_us_p99", "period_error_us_max"):
+        assert cp[k] >= 0, (k, cp)
+    assert cp["period_error_us_p50"] <= cp["period_error_us_p99"] <= cp["period_error_us_max"]
+    assert t["overrun_fraction"] <= RT_MISS_BOUND, t  # the firmware's own count
+    assert cp["late_fraction"] <= RT_MISS_BOUND, cp   # as measured on the bus
+    assert "deadline misses" in rt.out and "measured on the bus" in rt.out  # the printed summary

@@ -2,6 +2,7 @@
 SocketCAN, the one sequence of exemplar.run.sequence.
 
     tests/vcan/run.sh --buses 5 --rw OUT -- .venv/bin/python -m exemplar.run DEMO TARGET --transport can --out OUT
+    tests/vcan/run.sh --realtime --buses 5 --rw OUT -- .venv/bin/python -m exemplar.run DEMO TARGET --transport can --realtime --out OUT
 
 Needs the five CAN FD interfaces of can/README.md up (vcan0..vcan4, or the list in
 $EXEMPLAR_CAN_IF, bus order torso, r_shoulder, r_forearm, l_shoulder, l_forearm):
@@ -9,9 +10,10 @@ tests/vcan/run.sh provides them (a namespace where the kernel has vcan, else a
 QEMU VM). The parts:
 
 - `candump -L` of all five buses into OUT/candump.log; exemplar-fw --transport can
-  --lockstep; this process as the host on the torso bus (python-can + the DBC):
-  FW_STATUS in, FW_COMMAND out; exemplar-sim --transport can --lockstep --clock-grants
-  --brakes plays the 17 drives and the vision node; its truth goes to OUT/run.lcm
+  --lockstep (--realtime: on its 1 kHz timer, --cpu the --rt-cpu CPU); this process
+  as the host on the torso bus (python-can + the DBC): FW_STATUS in, FW_COMMAND out; exemplar-sim --transport can --lockstep --clock-grants
+  --brakes (--realtime: --fifo on the wall clock, on the firmware's CPU; no clock grants)
+  plays the 17 drives and the vision node; its truth goes to OUT/run.lcm
   (--log-truth: the truth is the test oracle, not a robot's bus);
 - the simulator's control channel on LCM, not CAN (the buses carry only what a robot's
   would): an LCM URL of the run's own (exemplar.procs.isolation, url: a multicast port
@@ -19,19 +21,29 @@ QEMU VM). The parts:
   simulated clock (sim_clock_t) and hears the simulator hold (sim_status_t STATE_HELD)
   and its final sim_timing_t, as over LCM (exemplar.run.link.SimControl). So the host
   perceives, uploads, ARMs and STARTs at stated simulated times and the run reproduces
-  whatever the machine's load (result.json "reproducibility", exemplar.run.replay);
+  whatever the machine's load (result.json "reproducibility", exemplar.run.replay).
+  In real time the channel carries only the simulator's final sim_timing_t;
 - the box measured from the vision node's BOX_STATE frames (as a real host on the
   torso bus would), the plan uploaded by the block transfer of exemplar.canbus.upload;
 - judged by exemplar.run.judge from the truth and the FW_STATUS frames (the
   firmware's clock in lockstep is the simulated time, step = cycles - 1, so a
-  status's time is (cycles - 1) ms): result.json (plus a "can" section), run.npz;
+  status's time is (cycles - 1) ms; in real time it is the kernel's receive time of
+  the frame, CLOCK_REALTIME, the clock of the simulator's real-time truth):
+  result.json (plus a "can" section), run.npz; in real time timing["cycle_periods"],
+  the firmware's periods measured from the SERVO_TORSO frames in OUT/candump.log
+  (exemplar.canbus.cycle_periods: p50/p99/max error, cycles more than a period late),
+  and a log line `real time over CAN:` however the run ended (docs/realtime.md);
   OUT/candump.txt: the log decoded by exemplar.canbus.decode (only outside the VM,
   or with EXEMPLAR_CAN_DECODE=1: under TCG Python decodes ~1000 frames/s and a
   run has ~150 000; the caller decodes OUT/candump.log on the host instead).
 
 Waits are on progress, not on wall time: a part "did not answer" (exit 3) when the
 firmware's cycle count stops moving for --timeout-s seconds or a process exits; under TCG
-a simulated second takes ~12 s of wall time. A hold ends for the host when the simulator
+a simulated second takes ~12 s of wall time in lockstep. Real time needs run.sh's netns
+(or kvm) way: under TCG the simulator makes ~52 steps/s and the firmware refuses ARM
+(docs/realtime.md, "Real time over CAN").
+
+A hold ends for the host when the simulator
 says STATE_HELD and a FW_STATUS of the held step has come on the torso bus: the frames
 the simulator sent before it held (BOX_STATE) came before that status in the host's one
 socket, so the host has every box sample up to the hold, however late the frames were.
@@ -52,7 +64,8 @@ import types
 from exemplar.formats.fw_codes import Cmd, State
 from exemplar.paths import BIN
 from exemplar.procs.process import stop_process, wait_quiet
-from exemplar.run.link import CONTACT_RAMP_S, SIM_CONTROL_CHANNELS, Link, NoAnswer, Refused, RunError, SimControl, log
+from exemplar.run.link import (CONTACT_RAMP_S, SIM_CONTROL_CHANNELS, Link, NoAnswer, Refused, RunError, SimControl, log,
+                                realtime_cpu)
 
 CAN_IF_DEFAULT = "vcan0,vcan1,vcan2,vcan3,vcan4"
 PERIOD_S = 1e-3  # exemplar-fw's default --rate-hz 1000: lockstep step k is at k ms of simulated time
@@ -76,7 +89,7 @@ class CanHost:
     simulated utime of their step), FW_COMMAND, BOX_STATE samples, the plan upload; and the
     simulator's control channel `lc` (an lcm.LCM, or None), pumped with the bus."""
 
-    def __init__(self, torso: str, stall_s: float, procs: dict, lc=None):
+    def __init__(self, torso: str, stall_s: float, procs: dict, lc=None, realtime=False):
         import can
         import cantools
 
@@ -89,8 +102,10 @@ class CanHost:
         self.st = self.db.get_message_by_name("FW_STATUS")
         self.cmd = self.db.get_message_by_name("FW_COMMAND")
         self.box = self.db.get_message_by_name("BOX_STATE")
+        self.feedback = self.db.get_message_by_name("WAIST_YAW_FEEDBACK")  # a drive of the torso bus
         ack = self.db.get_message_by_name("UPLOAD_ACK")
         flt = lambda m: {"can_id": m.frame_id, "can_mask": 0x7FF, "extended": False}  # noqa: E731
+        self._flt = flt
         self.bus = can.Bus(interface="socketcan", channel=torso, fd=True, can_filters=[flt(self.st), flt(self.box)])
         self.up_bus = can.Bus(interface="socketcan", channel=torso, fd=True, can_filters=[flt(ack)])
         self.statuses: list = []
@@ -100,6 +115,8 @@ class CanHost:
         self.stall_s = stall_s
         self.procs = procs  # name -> (Popen, log path): a process that exits is a part that stopped answering
         self.lc = lc
+        self.realtime = realtime
+        self.feedback_seen = False  # watch_feedback(): a drive's FEEDBACK frame came
         self._progress = (time.monotonic(), -1)
 
     @property
@@ -110,12 +127,24 @@ class CanHost:
         self.bus.shutdown()
         self.up_bus.shutdown()
 
-    def _on_status(self, data):
+    def watch_feedback(self, on: bool) -> None:
+        """Lets the torso drive's FEEDBACK frames through (on) or not: real time, until the first (1 kHz of
+        frames into Python under TCG is a cost the run does not need)."""
+        flts = [self._flt(self.st), self._flt(self.box)] + ([self._flt(self.feedback)] if on else [])
+        self.bus.set_filters(flts)
+
+    def _on_status(self, data, stamp_s: float):
         d = self.st.decode(data, decode_choices=False)
         s = types.SimpleNamespace(**d)
         s.t_wall = time.monotonic()
-        # lockstep: fw_step k runs at k ms of simulated time (the drives' seq from 0), cycles = k + 1 after it
-        s.utime = (d["cycles"] - 1) * PERIOD_S * 1e6
+        if self.realtime:
+            # real time: the kernel's receive time of the frame on this socket (SO_TIMESTAMPNS,
+            # CLOCK_REALTIME), as the firmware over LCM stamps its status with its wall clock; the
+            # simulator's truth is on that clock too (utime_base + simulated time)
+            s.utime = stamp_s * 1e6
+        else:
+            # lockstep: fw_step k runs at k ms of simulated time (the drives' seq from 0), cycles = k + 1 after it
+            s.utime = (d["cycles"] - 1) * PERIOD_S * 1e6
         s.period_mean_us, s.period_max_error_us, s.step_max_us = d["period_mean"], d["period_max_error"], d["step_max"]
         self.statuses.append(s)
         if d["cycles"] != self._progress[1]:
@@ -123,7 +152,9 @@ class CanHost:
 
     def _on_frame(self, m):
         if m.arbitration_id == self.st.frame_id:
-            self._on_status(m.data)
+            self._on_status(m.data, m.timestamp)
+        elif m.arbitration_id == self.feedback.frame_id:
+            self.feedback_seen = True
         elif m.arbitration_id == self.box.frame_id:
             self.box_frames += 1
             b = self.box.decode(m.data, decode_choices=False)
@@ -244,11 +275,14 @@ class CanLink(Link):
         self.rcs, self.cpu = {}, {}
         self.steps0 = self.steps1 = None
         self.iso = None
-        self.clocked = True  # lockstep only, with clock grants (the simulator's control channel)
+        # lockstep: clock grants over the simulator's control channel; real time: the wall clock
+        self.clocked = not args.realtime
+        self.rt_cpu = None  # real time: the CPU the firmware and the simulator share (check())
+        self.window_us = None  # real time: the status times (CLOCK_REALTIME us) the run is judged between
 
     def check(self) -> None:
         if self.args.realtime:
-            raise RunError(2, "--transport can runs in lockstep only (under TCG the simulator makes ~80 steps/s)")
+            self.rt_cpu = realtime_cpu(getattr(self.args, "rt_cpu", "auto"))
         if getattr(self.args, "isolation", "auto") == "netns":
             raise RunError(2, "--transport can: --isolation netns cannot be had, the CAN buses are in this "
                               "network namespace; the simulator's clock channel takes url isolation (auto, url)")
@@ -281,30 +315,46 @@ class CanLink(Link):
         fw_log = open(out / "fw.log", "w")
         self.logs.append(fw_log)
         # Lockstep waits long for the other side (a stalled vCPU under TCG, a loaded host);
-        # a step whose 17 FEEDBACK frames are split by a stall waits for the rest.
-        fw_args = [str(BIN / "exemplar-fw"), "--transport", "can", "--can-if", can_if, "--lockstep",
-                   "--lockstep-timeout-s", str(args.lockstep_timeout_s), "--can-step-timeout-s", str(args.lockstep_timeout_s),
-                   "--approach-s", str(args.approach_s)]
+        # a step whose 17 FEEDBACK frames are split by a stall waits for the rest. Real time:
+        # the firmware's own 1 kHz timer (SCHED_FIFO 80 where allowed), on the simulator's CPU.
+        fw_args = [str(BIN / "exemplar-fw"), "--transport", "can", "--can-if", can_if, "--approach-s", str(args.approach_s)]
+        if not args.realtime:
+            fw_args += ["--lockstep", "--lockstep-timeout-s", str(args.lockstep_timeout_s),
+                        "--can-step-timeout-s", str(args.lockstep_timeout_s)]
+        pin = [] if self.rt_cpu is None else ["--cpu", str(self.rt_cpu)]
+        if pin:
+            log(f"real time: the firmware and the simulator share CPU {self.rt_cpu} (--rt-cpu)")
+        fw_args += pin + list(getattr(args, "fw_arg", None) or ())
         self.procs["exemplar-fw"] = (subprocess.Popen(fw_args, stdout=fw_log, stderr=subprocess.STDOUT), out / "fw.log")
         lc = self._control_channel()
-        self.host = host = CanHost(ifaces[0], float(args.timeout_s), self.procs, lc)
+        self.host = host = CanHost(ifaces[0], float(args.timeout_s), self.procs, lc, realtime=args.realtime)
         self.box_samples = host.box_samples
         host.wait_status(lambda s: True, "the firmware's first FW_STATUS", timeout=args.timeout_s)
         self.mark("firmware_up")
         sim_log = open(out / "sim.log", "w")
         self.logs.append(sim_log)
         wait_s = str(args.lockstep_timeout_s)
-        sim_args = [str(BIN / "exemplar-sim"), "--transport", "can", "--can-if", can_if, "--lockstep", "--brakes",
+        sim_args = [str(BIN / "exemplar-sim"), "--transport", "can", "--can-if", can_if, "--brakes",
                     "--plan", str(first_posture), "--target", str(args.target), "--scene", str(args.scene),
-                    "--clock-grants", "--lcm-url", self.iso.url, "--log-truth", str(truth_log),
-                    "--command-timeout-s", wait_s, "--can-bus-grace-s", wait_s]
+                    "--lcm-url", self.iso.url, "--log-truth", str(truth_log)]
+        # real time, as over LCM: the wall clock's 1 kHz, SCHED_FIFO 70 where allowed, the default
+        # 100 ms command watchdog; the control channel carries only its final sim_timing_t
+        sim_args += (["--fifo"] + pin if args.realtime else
+                     ["--lockstep", "--clock-grants", "--command-timeout-s", wait_s, "--can-bus-grace-s", wait_s])
         if args.scenario:
             sim_args += ["--scenario", str(args.scenario)]
         sim_args += list(getattr(args, "sim_arg", None) or ())
         self.procs["exemplar-sim"] = (subprocess.Popen(sim_args, stdout=sim_log, stderr=subprocess.STDOUT), out / "sim.log")
-        host.wait_status(lambda s: s.cycles >= 1, "the first FEEDBACK set reaching the firmware",
-                         timeout=args.timeout_s * 3)
+        if args.realtime:  # the timer counts cycles anyway: wait for a drive's first FEEDBACK on the bus
+            host.watch_feedback(True)
+            host.wait(lambda: host.feedback_seen, "the simulator's first FEEDBACK frame", timeout=args.timeout_s * 3)
+            host.watch_feedback(False)
+            host.wait_status(lambda s: True, "the firmware's FW_STATUS after the first FEEDBACK", timeout=args.timeout_s)
+        else:
+            host.wait_status(lambda s: s.cycles >= 1, "the first FEEDBACK set reaching the firmware",
+                             timeout=args.timeout_s * 3)
         self.steps0 = (host.status.t_wall, host.status.cycles)
+        self.window_us = [host.status.utime, None]
         self.mark("simulator_up")
 
     def _control_channel(self):
@@ -317,7 +367,8 @@ class CanLink(Link):
             self.iso = isolate("url")
         except IsolationError as e:
             raise RunError(2, f"the simulator's clock channel: {e}")
-        log(f"the simulator's control channel (clock grants): {self.iso.describe()}")
+        log(f"the simulator's control channel ({'its final count' if self.args.realtime else 'clock grants'}): "
+            f"{self.iso.describe()}")
         lc = self.iso.lcm()
         self.sim_control = SimControl(lc)
         only_channels(lc, self.iso.url, SIM_CONTROL_CHANNELS)
@@ -333,6 +384,8 @@ class CanLink(Link):
         super().mark(phase)
         if phase == "settled" and self.host is not None and self.host.status is not None:
             self.steps1 = (self.host.status.t_wall, self.host.status.cycles)
+            if self.window_us is not None:
+                self.window_us[1] = self.host.status.utime
 
     def stop(self) -> None:
         procs, out = self.procs, self.out
@@ -361,6 +414,25 @@ class CanLink(Link):
             shutil.rmtree(self.scratch, ignore_errors=True)
         if self.iso is not None:
             self.iso.close()
+        if self.args.realtime:
+            self._log_realtime()
+
+    def _log_realtime(self) -> None:
+        """Real time, however the run ended: which part kept 1 kHz, on one line of the log (the
+        firmware's overruns, its periods measured on the bus since the simulator came up, the
+        simulator's own account, each process's CPU seconds)."""
+        s = self.host.status if self.host is not None else None
+        if s is None:
+            return
+        st = self.cycle_periods([s]) if self.window_us is not None else None
+        sim = next((ln.strip().removeprefix("exemplar-sim: ") for ln in tail(self.out / "sim.log", 40).splitlines()
+                    if "exemplar-sim: real time:" in ln), "no account from the simulator")
+        cpu = ", ".join(f"{k} {v:.1f}" for k, v in {**self.cpu, "host": sum(os.times()[:2])}.items() if v is not None)
+        log(f"real time over CAN: firmware {s.cycles} cycles, {s.overruns} overruns ({100 * s.overruns / max(s.cycles, 1):.2f} %)"
+            + (f"; on the bus since the simulator came up: {st['periods']} periods, error p50 {st['period_error_us_p50']:.0f} us, "
+               f"p99 {st['period_error_us_p99']:.0f} us, max {st['period_error_us_max']:.0f} us, {st['late_cycles']} cycles "
+               f"more than a period late ({100 * st['late_fraction']:.2f} %)" if st and st["periods"] else "")
+            + f"; simulator: {sim}; CPU s: {cpu}")
 
     # -- the firmware's status ----------------------------------------------------
     @property
@@ -403,25 +475,44 @@ class CanLink(Link):
         truth, _, timing = read_log(self.out / "run.lcm")
         return truth, self.host.statuses, (self.sim_control.timing if self.sim_control else None) or timing
 
+    def cycle_periods(self, statuses):
+        """Real time: the firmware's cycle periods measured from OUT/candump.log (the SERVO_TORSO
+        frames' receive times, exemplar.canbus.cycle_periods) between the simulator's first
+        FEEDBACK and the last judged status; None in lockstep (the bus then keeps no clock)."""
+        from exemplar.canbus.cycle_periods import period_stats, servo_stamps
+
+        if not self.args.realtime or self.window_us is None or not (self.out / "candump.log").exists():
+            return None
+        end_us = statuses[-1].utime if statuses else self.window_us[1]
+        ts, seq = servo_stamps(self.out / "candump.log", self.ifaces[0])
+        return period_stats(ts, seq, PERIOD_S, self.window_us[0] * 1e-6, end_us * 1e-6 if end_us else None)
+
     def report(self, out, run: dict) -> None:
         statuses, upload, ifaces = self.host.statuses, self.upload_stats, self.ifaces
         (t_steps0, c_steps0), (t_steps1, c_steps1) = self.steps0, self.steps1
         steps_per_s = (c_steps1 - c_steps0) / max(t_steps1 - t_steps0, 1e-9)
+        rt = bool(self.args.realtime)
         can = {"interfaces": ifaces, "upload": upload, "plan_duration_s": run["duration"], "statuses": len(statuses),
-               "box_state_frames": self.host.box_frames, "lockstep_steps": c_steps1 - c_steps0,
+               "box_state_frames": self.host.box_frames, "mode": "realtime" if rt else "lockstep",
+               ("realtime_cycles" if rt else "lockstep_steps"): c_steps1 - c_steps0,
                "steps_per_s": steps_per_s, "wall_s_per_sim_s": 1.0 / (steps_per_s * PERIOD_S),
                "fault_node": statuses[-1].fault_node if statuses else None,
                "rx_errors": statuses[-1].rx_errors if statuses else None,
                "can_tx_dropped": statuses[-1].can_tx_dropped if statuses else None,
                "phases_wall_s": self.phases, "cpu_s": {**self.cpu, "host (python)": round(sum(os.times()[:2]), 2)},
                "exit_codes": self.rcs, "vm": os.environ.get("EXEMPLAR_VCAN_VM") == "1"}
+        if rt:  # the simulator's own account of its 1 kHz: late steps, slipped wall time, the longest step
+            can["sim_realtime"] = next((ln.strip() for ln in tail(out / "sim.log", 40).splitlines()
+                                        if "exemplar-sim: real time:" in ln), None)
         if not can["vm"] or os.environ.get("EXEMPLAR_CAN_DECODE") == "1":
             can["decode"] = decode_candump(out)
         result = json.loads((out / "result.json").read_text())
         result["can"] = can
         (out / "result.json").write_text(json.dumps(result, indent=2))
-        print(f"CAN: {can['lockstep_steps']} lockstep steps at {steps_per_s:.0f} steps/s "
-              f"({can['wall_s_per_sim_s']:.1f} s of wall time per simulated s); upload {upload['frames']} frames "
+        what = (f"{can['realtime_cycles']} firmware cycles on its timer at {steps_per_s:.0f} cycles/s" if rt else
+                f"{can['lockstep_steps']} lockstep steps at {steps_per_s:.0f} steps/s "
+                f"({can['wall_s_per_sim_s']:.1f} s of wall time per simulated s)")
+        print(f"CAN: {what}; upload {upload['frames']} frames "
               f"in {upload['seconds']:.1f} s; candump in {out / 'candump.log'}"
               + (f" (decoded: {can['decode']['summary']})" if "decode" in can else
                  " (decode it on the host: python -m exemplar.canbus.decode)"))

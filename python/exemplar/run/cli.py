@@ -12,7 +12,10 @@ and judges the run from the simulator's truth; over LCM (default: the parts isol
 from other runs, --isolation: a private network namespace where available,
 else an LCM URL and port of the run's own; lcm-logger; the
 firmware in lockstep, or on its own 1 kHz timer with --realtime) or over
-SocketCAN (--transport can: five CAN FD buses, inside tests/vcan/run.sh).
+SocketCAN (--transport can: five CAN FD buses, inside tests/vcan/run.sh; lockstep
+with clock grants, or with --realtime the firmware's timer and the simulator's wall
+clock, the firmware's cycle periods then measured from the candump log: use
+run.sh --realtime, docs/realtime.md "Real time over CAN").
 
 Exit status: 0 only when the task succeeded; 1 when it ran and failed; 2 when
 no plan exists or the input is bad; 3 when a part did not answer in time.
@@ -34,7 +37,9 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("target", help="target object JSON")
     ap.add_argument("--scenario", help="simulator scenario JSON (sim/README.md)")
     ap.add_argument("--out", default=str(ROOT / "out" / "run"), help="output folder")
-    ap.add_argument("--realtime", action="store_true", help="firmware on its 1 kHz timer, simulator in real time")
+    ap.add_argument("--realtime", action="store_true",
+                    help="firmware on its 1 kHz timer, simulator in real time (LCM or CAN; result.json timing: deadline "
+                         "misses and period error, over CAN also p50/p99/max measured on the bus)")
     ap.add_argument("--rt-cpu", default="auto", metavar="{auto,none,N}",
                     help="--realtime: the one CPU the firmware and the simulator share (auto: the highest this "
                          "process may use, when it may use two or more; none: leave placement to the kernel; "

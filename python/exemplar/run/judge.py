@@ -25,7 +25,8 @@ def loop_timing(statuses) -> dict:
                 "period_max_error_us_max": float("nan"), "period_mean_us_median": float("nan")}
     errs = np.array([s.period_max_error_us for s in statuses if s.period_mean_us > 0] or [np.nan], float)
     means = np.array([s.period_mean_us for s in statuses if s.period_mean_us > 0] or [np.nan], float)
-    return {"cycles": int(statuses[-1].cycles), "overruns": int(statuses[-1].overruns),
+    cycles, overruns = int(statuses[-1].cycles), int(statuses[-1].overruns)
+    return {"cycles": cycles, "overruns": overruns, "overrun_fraction": overruns / cycles if cycles else float("nan"),
             "period_max_error_us_median": float(np.median(errs)), "period_max_error_us_max": float(np.max(errs)),
             "period_mean_us_median": float(np.median(means))}
 
@@ -101,11 +102,12 @@ def judged_windows(summary, demo) -> tuple[list[int], list[tuple[float, float]]]
 
 
 def judge(args, out: pathlib.Path, summary, plan, duration, truth_msgs, statuses, t_start_fallback, final_state,
-          wall0, timing_msg=None) -> int:
+          wall0, timing_msg=None, cycle_periods=None) -> int:
     """The verdict from the truth (out/run.lcm's sim_truth_t) and the firmware's statuses (objects with
     state, fault_bits, utime in simulated us, plan_time in s): run.npz, plots, result.json, the report;
     0 on success, 1 on failure. t_start_fallback (s) if no status saw RUNNING; timing_msg: the
-    simulator's sim_timing_t, if it came."""
+    simulator's sim_timing_t, if it came; cycle_periods: the firmware's periods measured outside it
+    (exemplar.canbus.cycle_periods.period_stats: CAN in real time), timing["cycle_periods"]."""
     from exemplar.run import success
 
     truth = success.truth_arrays(truth_msgs)
@@ -144,6 +146,8 @@ def judge(args, out: pathlib.Path, summary, plan, duration, truth_msgs, statuses
         if not timing_msg.lockstep:  # real time: how late its 1 kHz steps started
             timing["sim_late_steps"] = int(timing_msg.late_steps)
             timing["sim_max_lateness_ms"] = round(timing_msg.max_lateness_us * 1e-3, 3)
+    if cycle_periods is not None:
+        timing["cycle_periods"] = cycle_periods
     result = {"success": verdict.ok, "final_state": final_state, "wall_time_s": wall, "timing": timing,
               "plan": {"contacts": summary["contacts"], "psi": summary["psi"], "phi": summary["phi"],
                        "peak_planned_force": float(force_plan.max())},
@@ -154,9 +158,15 @@ def judge(args, out: pathlib.Path, summary, plan, duration, truth_msgs, statuses
     print(f"peak hand force: planned {force_plan.max():.1f} N, measured {measured_peak:.1f} N")
     print(verdict.report())
     if args.realtime:
-        print(f"firmware 1 kHz timer: {timing['cycles']} cycles, {timing['overruns']} deadline misses, period error "
+        cp = timing.get("cycle_periods")
+        print(f"firmware 1 kHz timer: {timing['cycles']} cycles, {timing['overruns']} deadline misses "
+              f"({100 * timing['overrun_fraction']:.3f} %), period error "
               f"per 100 ms: median of maxima {timing['period_max_error_us_median']:.0f} us, worst "
               f"{timing['period_max_error_us_max']:.0f} us"
+              + (f"; measured on the bus ({cp['periods']} periods of SERVO_TORSO in candump.log): period error p50 "
+                 f"{cp['period_error_us_p50']:.0f} us, p99 {cp['period_error_us_p99']:.0f} us, max "
+                 f"{cp['period_error_us_max']:.0f} us, {cp['late_cycles']} cycles more than a period late "
+                 f"({100 * cp['late_fraction']:.3f} %)" if cp else "")
               + (f"; simulator: {timing['sim_late_steps']} steps > 1 ms late, worst {timing['sim_max_lateness_ms']:.1f} ms"
                  if "sim_late_steps" in timing else ""))
     print(f"firmware final state {final_state}; wall time {wall:.1f} s; outputs in {out}")

@@ -222,6 +222,12 @@ class Link(abc.ABC):
         """(sim_truth_t messages sorted by time, the firmware's statuses, the simulator's
         sim_timing_t or None) of the run, once stopped."""
 
+    def cycle_periods(self, statuses) -> dict | None:
+        """The firmware's cycle periods measured outside the firmware over the judged run (statuses:
+        the judged ones), for result.json's timing["cycle_periods"] (CAN in real time: from the
+        candump log); None where the link has no such measurement."""
+        return None
+
     def fault_detail(self, status) -> str:
         """More about a FAULT status for the log line (", fault_node 9")."""
         return ""

@@ -172,8 +172,9 @@ def run(args, link: Link, planner=PLANNER, judge=judging.judge) -> int:
     # shutdown, not the run, so it is not judged.
     if t_settled_status is not None:
         statuses = [s for s in statuses if s.utime <= t_settled_status]
+    periods = link.cycle_periods(statuses) if args.realtime else None
     rc = judge(args, out, summary, plan, duration, truth_msgs, statuses, t_start_status * 1e-6, final_state, wall0,
-               timing)
+               timing, **({"cycle_periods": periods} if periods is not None else {}))
     link.report(out, {"duration": duration, "statuses": statuses, "rc": rc})
     record_reproducibility(out, link)
     return rc
