@@ -251,16 +251,18 @@ def test_the_same_can_run_twice_at_once_gives_the_same_truth(out):
 RT_MISS_BOUND = 0.001  # deadline misses per cycle (the 0.1 %)
 # Measured under TCG (-cpu max, 2 vCPUs on this 2-core host, load ~3, 2026-12-18), 3 runs of
 # box-30x52 under the lock: each refused ARM (no fresh joint state: the simulator stepped
-# 52 steps/s on the wall clock, its longest step 197-331 ms, 56-61 s of wall time slipped);
+# 39-53 steps/s on the wall clock, its longest step 197-331 ms, 56-61 s of wall time slipped);
 # the firmware missed 11.9-14.5 % of its deadlines (on the bus 14.5-17.7 % of cycles more
 # than a period late; period error p50 56-70 us, p99 7.8-11.8 ms, max 40-52 ms). Alone on
 # its timer there (no simulator, no host) the firmware missed 1.4-2.0 % without candump and
-# 17-20 % with candump logging its torso bus. So TCG can never hold 1 kHz here: the
-# simulator's physics is ~20x too slow under emulation, and the firmware's own timer misses
-# ten times the bound. EXEMPLAR_CAN_RT_TCG=1 runs it under TCG anyway (to measure).
-RT_TCG_REASON = ("TCG cannot hold 1 kHz: measured, the real-time simulator steps ~52 steps/s (longest step "
-                 "0.2-0.33 s), so the firmware refuses ARM for lack of a fresh joint state; the firmware misses "
-                 "11.9-14.5 % of deadlines in the loop and 1.4-2.0 % alone, against the 0.1 % bound")
+# 17-20 % with candump logging its torso bus; with --rt-cpu none (the simulator on a vCPU of
+# its own) the simulator made 80 steps/s and the firmware missed 36 %. So TCG can never hold
+# 1 kHz here: the simulator is 12-25x too slow under emulation, and the firmware's own timer
+# misses more than ten times the bound even alone. EXEMPLAR_CAN_RT_TCG=1 runs it under TCG anyway (to measure).
+RT_TCG_REASON = ("TCG cannot hold 1 kHz: measured, the real-time simulator steps 39-53 steps/s (longest step "
+                 "0.2-0.33 s; 80 on a vCPU of its own, the firmware then missing 36 %), so the firmware refuses ARM "
+                 "for lack of a fresh joint state; the firmware misses 11.9-14.5 % of deadlines in the loop and "
+                 "1.4-2.0 % alone, against the 0.1 % bound")
 
 
 def rt_way() -> str:

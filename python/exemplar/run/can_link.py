@@ -40,7 +40,7 @@ QEMU VM). The parts:
 Waits are on progress, not on wall time: a part "did not answer" (exit 3) when the
 firmware's cycle count stops moving for --timeout-s seconds or a process exits; under TCG
 a simulated second takes ~12 s of wall time in lockstep. Real time needs run.sh's netns
-(or kvm) way: under TCG the simulator makes ~52 steps/s and the firmware refuses ARM
+(or kvm) way: under TCG the simulator makes 39-80 steps/s and the firmware refuses ARM
 (docs/realtime.md, "Real time over CAN").
 
 A hold ends for the host when the simulator
