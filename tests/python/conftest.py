@@ -46,13 +46,6 @@ def pytest_sessionstart(session):
         _HOG.__enter__()
 
 
-def pytest_sessionfinish(session):
-    global _HOG
-    if _HOG is not None:
-        _HOG.__exit__(None, None, None)
-        _HOG = None
-
-
 def pytest_report_header(config):
     if config.getoption("--cpu-hog"):
         return f"cpu hog: {os.cpu_count()} busy processes (one per core) for the whole session"
@@ -78,6 +71,12 @@ def no_sanitizer_report():
 
 
 def pytest_sessionfinish(session, exitstatus):
+    # One hook for the session's end (a second definition of it here would replace the first):
+    # the CPU hog stops, then the sanitizer reports left after the last test fail the session.
+    global _HOG
+    if _HOG is not None:
+        _HOG.__exit__(None, None, None)
+        _HOG = None
     reports = sanitizer_reports()
     if reports:  # also those written after the last test (children stopped at fixture teardown)
         print("\n" + _describe(reports), file=sys.stderr)
