@@ -64,8 +64,7 @@ import types
 from exemplar.formats.fw_codes import Cmd, State
 from exemplar.paths import BIN
 from exemplar.procs.process import stop_process, wait_quiet
-from exemplar.run.link import (CONTACT_RAMP_S, SIM_CONTROL_CHANNELS, Link, NoAnswer, Refused, RunError, SimControl, log,
-                                realtime_cpu)
+from exemplar.run.link import CONTACT_RAMP_S, SIM_CONTROL_CHANNELS, Link, NoAnswer, Refused, RunError, SimControl, log
 
 CAN_IF_DEFAULT = "vcan0,vcan1,vcan2,vcan3,vcan4"
 PERIOD_S = 1e-3  # exemplar-fw's default --rate-hz 1000: lockstep step k is at k ms of simulated time
@@ -277,12 +276,10 @@ class CanLink(Link):
         self.iso = None
         # lockstep: clock grants over the simulator's control channel; real time: the wall clock
         self.clocked = not args.realtime
-        self.rt_cpu = None  # real time: the CPU the firmware and the simulator share (check())
         self.window_us = None  # real time: the status times (CLOCK_REALTIME us) the run is judged between
 
     def check(self) -> None:
-        if self.args.realtime:
-            self.rt_cpu = realtime_cpu(getattr(self.args, "rt_cpu", "auto"))
+        self.choose_rt_cpu()
         if getattr(self.args, "isolation", "auto") == "netns":
             raise RunError(2, "--transport can: --isolation netns cannot be had, the CAN buses are in this "
                               "network namespace; the simulator's clock channel takes url isolation (auto, url)")
@@ -321,9 +318,7 @@ class CanLink(Link):
         if not args.realtime:
             fw_args += ["--lockstep", "--lockstep-timeout-s", str(args.lockstep_timeout_s),
                         "--can-step-timeout-s", str(args.lockstep_timeout_s)]
-        pin = [] if self.rt_cpu is None else ["--cpu", str(self.rt_cpu)]
-        if pin:
-            log(f"real time: the firmware and the simulator share CPU {self.rt_cpu} (--rt-cpu)")
+        pin = self.rt_cpu_args()
         fw_args += pin + list(getattr(args, "fw_arg", None) or ())
         self.procs["exemplar-fw"] = (subprocess.Popen(fw_args, stdout=fw_log, stderr=subprocess.STDOUT), out / "fw.log")
         lc = self._control_channel()

@@ -16,7 +16,7 @@ import subprocess
 
 from exemplar.paths import BIN
 from exemplar.procs.process import stop_processes, wait_quiet
-from exemplar.run.link import SIM_CONTROL_CHANNELS, Link, Refused, RunError, SimControl, log, realtime_cpu
+from exemplar.run.link import SIM_CONTROL_CHANNELS, Link, Refused, RunError, SimControl, log
 
 # COST_BREAKDOWN (issue 12 item 7), shipped demonstration onto box-30x52, lockstep; CPU s of
 # each process of one trial (`python -m exemplar.run DEMO TARGET --no-plots`, utime+stime from
@@ -54,7 +54,6 @@ class LcmLink(Link):
         self.isolation_kind = None
         self.ns = self.fw = self.fw_link = self.observer = self.logger = self.sim = None
         self.clocked = not args.realtime
-        self.rt_cpu = None  # real time: the CPU the firmware and the simulator share (check())
 
     # -- the parts ----------------------------------------------------------------
     def check(self) -> None:
@@ -65,8 +64,7 @@ class LcmLink(Link):
             self.isolation_kind, _ = choose(getattr(self.args, "isolation", "auto"))
         except IsolationError as e:
             raise RunError(2, str(e))
-        if self.args.realtime:
-            self.rt_cpu = realtime_cpu(getattr(self.args, "rt_cpu", "auto"))
+        self.choose_rt_cpu()
 
     def start(self, first_posture) -> None:
         from exemplar.procs.isolation import IsolationError, isolate
@@ -91,9 +89,7 @@ class LcmLink(Link):
         # this shared machine made the simulator go limp mid-tumble in a trial.
         fw_args = ["--transport", "lcm", "--lcm-url", LCM_URL, "--quiet", "--approach-s", str(args.approach_s)] + \
             ([] if args.realtime else ["--lockstep", "--lockstep-timeout-s", str(args.lockstep_timeout_s)])
-        pin = [] if self.rt_cpu is None else ["--cpu", str(self.rt_cpu)]
-        if pin:
-            log(f"real time: the firmware and the simulator share CPU {self.rt_cpu} (--rt-cpu)")
+        pin = self.rt_cpu_args()
         fw_args += pin
         self.fw = FirmwareProcess(BIN / "exemplar-fw", fw_args + list(args.fw_arg or ()), ns=ns, log_dir=out)
         lc = ns.lcm()

@@ -184,6 +184,21 @@ class Link(abc.ABC):
     def upload(self, plan: bytes) -> dict:
         """Uploads the plan table; RunError(2) if refused, TimeoutError/RunError(3) without an answer."""
 
+    # -- real time: the one CPU the firmware and the simulator share ----------------------
+    rt_cpu: int | None = None  # chosen by choose_rt_cpu() in check(); None: the kernel places them
+
+    def choose_rt_cpu(self) -> None:
+        """Real time: the CPU of --rt-cpu (realtime_cpu(); docs/realtime.md) for both parts."""
+        if self.args.realtime:
+            self.rt_cpu = realtime_cpu(getattr(self.args, "rt_cpu", "auto"))
+
+    def rt_cpu_args(self) -> list[str]:
+        """`--cpu N` for exemplar-fw and exemplar-sim when a CPU was chosen (and says so once)."""
+        if self.rt_cpu is None:
+            return []
+        log(f"real time: the firmware and the simulator share CPU {self.rt_cpu} (--rt-cpu)")
+        return ["--cpu", str(self.rt_cpu)]
+
     # -- the simulated clock (lockstep with clock grants) ---------------------------------
     # A link whose simulator steps only as far as the host grants (exemplar-sim --clock-grants)
     # has `clocked` True: the sequence then grants the clock up to each of its moments and
