@@ -176,7 +176,7 @@ class FakeJudge:
     def __init__(self):
         self.calls = []
 
-    def __call__(self, args, out, summary, plan, duration, truth, statuses, t_start, final_state, wall0, timing):
+    def __call__(self, args, out, summary, plan, duration, truth, statuses, t_start, final_state, wall0, timing, cycle_periods=None):
         self.calls.append({"final_state": final_state, "statuses": len(statuses), "t_start": t_start,
                            "duration": duration})
         return 0 if final_state == "DONE" else 1

@@ -174,7 +174,7 @@ def run(args, link: Link, planner=PLANNER, judge=judging.judge) -> int:
         statuses = [s for s in statuses if s.utime <= t_settled_status]
     periods = link.cycle_periods(statuses) if args.realtime else None
     rc = judge(args, out, summary, plan, duration, truth_msgs, statuses, t_start_status * 1e-6, final_state, wall0,
-               timing, **({"cycle_periods": periods} if periods is not None else {}))
+               timing, cycle_periods=periods)
     link.report(out, {"duration": duration, "statuses": statuses, "rc": rc})
     record_reproducibility(out, link)
     return rc
