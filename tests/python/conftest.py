@@ -19,8 +19,8 @@ CLI = BIN / "exemplar-plan"
 FW = pathlib.Path(os.environ.get("EXEMPLAR_FW", BIN / "exemplar-fw"))
 sys.path.insert(0, str(HERE))  # so tests can `import spec_reference`
 # make test-sanitize (docs/hardening.md, "Sanitizers"): the sanitized executables write
-# every ASan, LSan or UBSan report into this folder (log_path of ASAN_OPTIONS and
-# UBSAN_OPTIONS), not onto a stderr that a test may discard; a report that appears
+# every ASan or LSan report, and UB as a trap that ASan reports, into this folder
+# (ASAN_OPTIONS log_path), not onto a stderr that a test may discard; a report that appears
 # while a test runs fails that test, and one still there at the end fails the session.
 SANITIZER_LOG_DIR = os.environ.get("EXEMPLAR_SANITIZER_LOG_DIR")
 
