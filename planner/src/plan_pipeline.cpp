@@ -31,6 +31,70 @@ std::string at_time(double t) {
   return s.str();
 }
 
+// While the box still rests flat (a pre-roll: rotation, rate and acceleration
+// all zero) the table holds it along its whole bottom face, but the LP's
+// ground is the pivot alone, so it asks the hands for the torque that holds
+// the box up about the pivot from the first sample of their windows: the push
+// force stepped from 0 to 8.6 N in 10 ms on a 2.2 kg box (a 58 N arrival
+// spike in closed loop, the 200-object campaign, seed 1218). Here each flat
+// sample's forces become a blend of the flat solution (every active hand
+// presses only its least force along its normal, the bottom face carries the
+// rest) and the LP's, the LP's share rising along a smoothstep from the
+// first flat sample with a hand on the box to the first moving sample, so the
+// hands take the box's weight off its far corner gradually and hold it all
+// when it lifts. Both are equilibria under the same load, so the blend is one
+// as long as the flat solution's ground force stays on the bottom face inside
+// its friction cone (checked; a sample where it does not keeps the LP's).
+void flat_support_ramp(ForceTrack& tr, double gravity) {
+  const size_t n = tr.t.size();
+  auto flat = [&](size_t k) {
+    return tr.theta[k] == 0.0 && (tr.theta_dot.empty() || (tr.theta_dot[k] == 0.0 && tr.theta_ddot[k] == 0.0));
+  };
+  size_t moving = 0;
+  while (moving < n && flat(moving)) ++moving;
+  if (moving == 0 || moving >= n) return;
+  size_t first = moving;
+  for (size_t k = 0; k < moving && first == moving; ++k)
+    for (bool on : tr.active[k]) if (on) { first = k; break; }
+  if (first + 1 >= moving) return;
+  const Object& o = *tr.object;
+  const Vec2 pivot = o.pivot(), far = o.vertices[(static_cast<size_t>(o.pivot_index) + 1) % o.vertices.size()];
+  const double W = tr.mass * gravity, span = tr.t[moving] - tr.t[first];
+  for (size_t k = first; k < moving; ++k) {
+    ForceSolution f;  // the flat solution
+    f.hand_force.assign(tr.points.size(), Vec2::Zero());
+    f.normal.assign(tr.points.size(), 0.0);
+    f.tangential.assign(tr.points.size(), 0.0);
+    Vec2 sum(0.0, -W);
+    double torque = cross2(o.com - pivot, Vec2(0.0, -W));
+    for (size_t c = 0; c < tr.points.size(); ++c) {
+      if (!tr.active[k][c]) continue;
+      f.normal[c] = tr.min_normal[k][c];
+      f.hand_force[c] = f.normal[c] * tr.normals[c];
+      f.hand_torque += cross2(tr.points[c] - pivot, f.hand_force[c]);
+      f.objective += f.normal[c];
+      sum += f.hand_force[c];
+    }
+    torque += f.hand_torque;
+    f.ground_force = -sum;  // the table's resultant, acting at x_cop along the bottom face
+    const double x_cop = f.ground_force.y() > 0 ? -torque / f.ground_force.y() : -1.0;
+    const double bottom = (far - pivot).x();
+    if (!(f.ground_force.y() > 0) || x_cop < 0 || x_cop > bottom ||
+        std::abs(f.ground_force.x()) > tr.mu_ground * f.ground_force.y())
+      continue;
+    const double x = (tr.t[k] - tr.t[first]) / span, s = x * x * (3 - 2 * x);
+    ForceSolution& lp = tr.forces[k];
+    for (size_t c = 0; c < tr.points.size(); ++c) {
+      lp.hand_force[c] = (1 - s) * f.hand_force[c] + s * lp.hand_force[c];
+      lp.normal[c] = (1 - s) * f.normal[c] + s * lp.normal[c];
+      lp.tangential[c] = (1 - s) * f.tangential[c] + s * lp.tangential[c];
+    }
+    lp.ground_force = (1 - s) * f.ground_force + s * lp.ground_force;
+    lp.hand_torque = (1 - s) * f.hand_torque + s * lp.hand_torque;
+    lp.objective = (1 - s) * f.objective + s * lp.objective;
+  }
+}
+
 // Forces along a trajectory; a sample with no solution names its time.
 // The preload of a contact rises over `preload_ramp` s from its activation
 // (smoothstep), so that a hand arriving at the surface is not met by a force
@@ -121,6 +185,7 @@ void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, do
     for (const HandContact& h : fp.hands) tr.min_normal.back().push_back(h.active ? h.min_normal : 0.0);
     tr.forces.push_back(std::move(sol));
   }
+  flat_support_ramp(tr, gravity);
   // Critical point: the COM angle crosses pi/2.
   const double a = com_angle(*tr.object);
   tr.t_critical = tr.t.back();

@@ -167,6 +167,55 @@ TEST(PlanPipeline, PreloadKeepsEveryActiveHandPressingAfterItsRamp) {
   }
 }
 
+TEST(PlanPipeline, HandsTakeTheBoxOffItsFarCornerGraduallyBeforeItLifts) {
+  // With a pre-roll the push hand's window opens while the box still rests
+  // flat. Its force must not step from 0 to the torque that holds the box up
+  // about the pivot in one sample (the LP's pivot-only ground asked for that:
+  // 0 -> 8.6 N in 10 ms on a 2.2 kg box); it rises smoothly from the preload,
+  // reaching the LP's value as the box starts to turn, and every flat
+  // sample's ground force stays on the bottom face inside its cone.
+  PlanOptions opt;
+  opt.preroll_s = 0.8;
+  const Target target = target_file("box-30x52.json");
+  const Plan plan = make_plan(test::shipped().demo, target, test::shipped().robot, test::shipped().scene, opt);
+  const ForceTrack& tg = plan.target;
+  size_t moving = 0;
+  while (tg.theta[moving] == 0.0 && tg.theta_dot[moving] == 0.0 && tg.theta_ddot[moving] == 0.0) ++moving;
+  ASSERT_GT(moving, 10u);
+  const size_t c = 0;  // the push: open before the motion
+  size_t first = 0;
+  while (!tg.active[first][c]) ++first;
+  ASSERT_LT(first + 5, moving) << "the push opens before the box moves";
+  EXPECT_NEAR(tg.forces[first].normal[c], tg.min_normal[first][c], 1e-9) << "at its opening: the preload only";
+  const Object& o = *tg.object;
+  const double W = tg.mass * 9.81, bottom = (o.vertices[(static_cast<size_t>(o.pivot_index) + 1) % o.vertices.size()] - o.pivot()).x();
+  double worst_step = 0;
+  for (size_t k = first; k < moving; ++k) {
+    const ForceSolution& s = tg.forces[k];
+    if (k > first) worst_step = std::max(worst_step, std::abs(s.normal[c] - tg.forces[k - 1].normal[c]));
+    // force balance with the table's resultant; its centre of pressure on the bottom face
+    Eigen::Vector2d sum = s.ground_force + Eigen::Vector2d(0, -W);
+    double torque = cross2(tg.object->com - tg.object->pivot(), Eigen::Vector2d(0, -W));
+    for (size_t h = 0; h < s.hand_force.size(); ++h) {
+      sum += s.hand_force[h];
+      torque += cross2(tg.points[h] - tg.object->pivot(), s.hand_force[h]);
+    }
+    EXPECT_LT(sum.norm(), 1e-9) << "t " << tg.t[k];
+    ASSERT_GT(s.ground_force.y(), 0.0);
+    const double x_cop = -torque / s.ground_force.y();
+    EXPECT_GE(x_cop, -1e-9) << "t " << tg.t[k];
+    EXPECT_LE(x_cop, bottom + 1e-9) << "t " << tg.t[k];
+    EXPECT_LE(std::abs(s.ground_force.x()), tg.mu_ground * s.ground_force.y());
+  }
+  // the push's share of holding the box rises over the flat samples, to the
+  // LP's force at the first moving sample without a step
+  const double lift = tg.forces[moving].normal[c];
+  EXPECT_GT(lift, 2 * tg.min_normal[first][c] + 1.0) << "the box needs the push to lift";
+  EXPECT_GT(tg.forces[moving - 1].normal[c], 0.6 * lift);
+  worst_step = std::max(worst_step, lift - tg.forces[moving - 1].normal[c]);  // the box's acceleration starts there
+  EXPECT_LT(worst_step, 0.35 * lift) << "N between samples 10 ms apart (the LP alone: a step of 0.73 of it)";
+}
+
 TEST(PlanPipeline, TooFastForAJointIsSlowedByAUniformTimeScale) {
   // A 0.354 x 0.604 m, 6.3 kg box (mu_hand 0.53) from the random campaign:
   // at the demonstration's pace l_shoulder_yaw needs 5.43 rad/s (limit 5).
