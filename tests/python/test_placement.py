@@ -37,26 +37,70 @@ def test_the_first_posture_margin_covers_the_placement_range():
     assert m < 0.15
 
 
+def test_box_clearance_places_the_box_as_the_simulator_does(repo_root):
+    """Shifted, then yawed about up through the shifted pivot: a point 1 cm off a face at the
+    expected place is inside the box moved 2 cm toward it, and a point off the far corner of an
+    unyawed box is inside it yawed 10 deg."""
+    scene = json.loads((repo_root / "data/scene.json").read_text())
+    v = np.array([[0, 0], [0.3, 0], [0.3, 0.5], [0, 0.5]], float)
+    x, up, ax = (np.array(scene[k], float) for k in ("plane_x", "up", "axis"))
+    pivot = np.array(scene["pivot"], float)
+    p = pivot + 0.31 * x + 0.25 * up  # 1 cm beyond the right face, mid-depth
+    assert planning.box_clearance([p], v, 0.3, scene) == pytest.approx(0.01, abs=1e-9)
+    assert planning.box_clearance([p], v, 0.3, scene, shift=0.02 * x) == pytest.approx(-0.01, abs=1e-9)
+    # a corner of the box yawed 10 deg (counter-clockwise seen from above, about up through the
+    # pivot) is on that box and outside the unyawed one
+    yaw = math.radians(10)
+
+    def turned(v3):  # Rodrigues about up
+        return v3 * math.cos(yaw) + np.cross(up, v3) * math.sin(yaw) + up * (up @ v3) * (1 - math.cos(yaw))
+    corner = pivot + turned(0.3 * x + 0.5 * up + 0.15 * ax)
+    assert planning.box_clearance([corner], v, 0.3, scene, yaw=yaw) == pytest.approx(0.0, abs=1e-9)
+    assert planning.box_clearance([corner], v, 0.3, scene) > 0.02
+    # the range's least covers every one of its places
+    assert planning.range_clearance([p], v, 0.3, scene) <= planning.box_clearance(
+        [p], v, 0.3, scene, shift=planning.PLACEMENT_ALONG_M * x) + 1e-12
+
+
 def test_the_first_posture_takes_each_arm_from_the_plan_that_keeps_it_clear(repo_root, tmp_path):
     """Row 0 of the plan for the expected place, with the push arm (its contact active at t=0) from
-    the plan for the box moved towards that hand, the press arm from the plan for the box moved
-    towards the robot; the waist and the later rows as planned for the expected place."""
+    the plan for the box moved towards that hand, the press arm from whichever of the plans for the
+    expected place, the box nearer the robot, and that box higher leaves it clearest of the box
+    anywhere in the placement range; the waist and the later rows as planned for the expected place."""
     args = types.SimpleNamespace(demo=str(repo_root / "data/demonstration.json"),
                                  target=str(repo_root / "data/targets/box-30x52.json"),
                                  scene=str(repo_root / "data/scene.json"))
     path = planning.clear_first_posture(args, tmp_path, [])
     first, nominal = read_plan(path.read_bytes()), read_plan((tmp_path / "nominal.bin").read_bytes())
     push = read_plan((tmp_path / "first-posture-push.bin").read_bytes())
-    near = read_plan((tmp_path / "first-posture-near.bin").read_bytes())
     names = Robot().actuated
     right = np.array([n.startswith("r_") for n in names])
     left = np.array([n.startswith("l_") for n in names])
     q0 = first["q"][0]
     assert np.allclose(q0[right], push["q"][0][right], atol=1e-3)
-    assert np.allclose(q0[left], near["q"][0][left], atol=1e-3)
     assert np.allclose(q0[~(right | left)], nominal["q"][0][~(right | left)], atol=1e-3)  # the waist as planned
     assert np.abs(q0[right] - nominal["q"][0][right]).max() > 0.05  # the push hand stands well off
     assert np.allclose(first["q"][1:], nominal["q"][1:], atol=1e-3)
+    # the press arm: the clearest of the candidates
+    robot = Robot()
+    scene = json.loads((repo_root / "data/scene.json").read_text())
+    target = json.loads((repo_root / "data/targets/box-30x52.json").read_text())["object"]
+    tv, td = np.array(target["vertices"], float), float(target["depth"])
+
+    def clear(q_left):
+        q = nominal["q"][0].astype(float).copy()
+        q[left] = q_left
+        return planning.range_clearance(planning.arm_points(robot, q, "left"), tv, td, scene)
+    cands = {"nominal": nominal["q"][0][left]}
+    for name in ("first-posture-near", "first-posture-raised"):
+        if (tmp_path / f"{name}.bin").exists():
+            cands[name] = read_plan((tmp_path / f"{name}.bin").read_bytes())["q"][0][left]
+    chosen = [k for k, q in cands.items() if np.allclose(q0[left], q, atol=1e-3)]
+    assert chosen, "the press arm comes from one of the candidate plans"
+    best = max(clear(q) for q in cands.values())
+    assert clear(q0[left]) == pytest.approx(best, abs=1e-5)  # (the table stores float32)
+    assert clear(q0[left]) > clear(cands["nominal"])  # box-30x52: the expected place's arm is not the clearest
+    assert clear(q0[left]) > 0
 
 
 def corner_scenario(path, along, across, yaw_deg):

@@ -44,6 +44,7 @@ FIRST_POSTURE_GAP_M = 0.01  # and then this much air
 # bound (most during the approach) with 1.5 and 10 with 1.0; success of planned 72 % -> 84 %.
 PUSH_MARGIN_FACTOR = 1.0
 MAX_ARM_CHANGE_RAD = 1.2    # an inactive arm from the nearer-box plan only if no joint moves more
+OTHERS_LIFT_M = 0.06        # clear_first_posture: the other arms may also come from the plan for the nearer box this much higher
 
 
 def first_posture_margin(contacts, vertices, depth: float) -> float:
@@ -58,14 +59,18 @@ def first_posture_margin(contacts, vertices, depth: float) -> float:
     return PLACEMENT_ALONG_M + reach + FIRST_POSTURE_GAP_M
 
 
-def box_clearance(points, vertices, depth: float, scene: dict, shift=(0.0, 0.0, 0.0)) -> float:
+def box_clearance(points, vertices, depth: float, scene: dict, shift=(0.0, 0.0, 0.0), yaw: float = 0.0) -> float:
     """Least distance (m, a lower bound; < 0 inside) from world points to the box at rest: the target
-    polygon (its pivot, the bottom face's left end, at the scene's pivot plus `shift`) times its depth."""
+    polygon (its pivot, the bottom face's left end, at the scene's pivot plus `shift`, yawed by `yaw`
+    rad about up through there, as the simulator places it) times its depth."""
     v = np.asarray(vertices, float)
     bottom = v[:, 1].min()
     piv = np.array([v[np.abs(v[:, 1] - bottom) < 1e-9, 0].min(), bottom])
     x, up, ax = (np.array(scene[k], float) for k in ("plane_x", "up", "axis"))
     rel = np.asarray(points, float) - (np.array(scene["pivot"], float) + np.asarray(shift, float))
+    if yaw:  # the points turned back by the yaw (Rodrigues about up): the box as if unyawed
+        c, s_ = math.cos(-yaw), math.sin(-yaw)
+        rel = rel * c + np.cross(up, rel) * s_ + np.outer(rel @ up, up) * (1 - c)
     px, py, pz = rel @ x + piv[0], rel @ up + piv[1], rel @ ax
     worst = np.abs(pz) - 0.5 * depth
     for i in range(len(v)):
@@ -73,6 +78,17 @@ def box_clearance(points, vertices, depth: float, scene: dict, shift=(0.0, 0.0, 
         nrm = np.array([e[1], -e[0]]) / np.linalg.norm(e)
         worst = np.maximum(worst, nrm[0] * (px - v[i][0]) + nrm[1] * (py - v[i][1]))
     return float(worst.min())
+
+
+def range_clearance(points, vertices, depth: float, scene: dict) -> float:
+    """box_clearance's least over the placement range: the box PLACEMENT_ALONG_M along and
+    PLACEMENT_ACROSS_M across either way and yawed PLACEMENT_YAW_RAD either way, at the corners,
+    edge middles and centre of that range (27 places; as the simulator's offset_along, offset_across
+    and yaw move it)."""
+    x, ax = np.array(scene["plane_x"], float), np.array(scene["axis"], float)
+    return min(box_clearance(points, vertices, depth, scene, a * PLACEMENT_ALONG_M * x + c * PLACEMENT_ACROSS_M * ax,
+                             y * PLACEMENT_YAW_RAD)
+               for a in (-1, 0, 1) for c in (-1, 0, 1) for y in (-1, 0, 1))
 
 
 def arm_points(robot, q, hand: str) -> np.ndarray:
@@ -97,10 +113,13 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
     contacts active at the start taken from the plan for a box `margin` nearer
     those hands (along their faces' outward normals), so those hands stand
     that far off the expected box and a box up to that much nearer does not
-    start inside a hand. The other arms stay as planned for the expected place
-    (their hands at the approach stand-off, the arms kept out of the box).
-    The margin covers the placement range (first_posture_margin). The firmware's
-    ARM approach then brings the hands onto the box as seen.
+    start inside a hand. Each other arm (its hand at the approach stand-off
+    above or beside the box) comes from whichever of three plans leaves it
+    clearest of the box anywhere in the placement range (range_clearance): the
+    expected place's, the box moved towards the robot, and that box lifted
+    OTHERS_LIFT_M; each on the expected place's IK branch. The margin covers the
+    placement range (first_posture_margin). The firmware's ARM approach then
+    brings the hands onto the box as seen.
 
     Measured: a 3 cm margin on the whole plan (the old first posture) left the
     push hand 2.4 mm inside box-30x52 placed 4 cm along, 3 cm across, yawed
@@ -139,7 +158,8 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
         it, or `accept` refuses the plan: the plan for the box as seen decides what it can do; this is
         only where it waits); the nominal plan (moved 0) if no size will do."""
         for m in (size, 0.75 * size, 0.5 * size, 0.25 * size):
-            sc = dict(scene, pivot=list(pivot + m * direction))
+            sc = dict(scene, pivot=list(pivot + m * direction))  # the table moves with a box moved up
+            sc["table_height"] = float(scene["table_height"] + m * float(np.dot(direction, scene["up"])))
             spath = out / f"scene-{name}.json"
             spath.write_text(json.dumps(sc, indent=1) + "\n")
             try:
@@ -191,31 +211,44 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
     # (Moving the nearer box as far along as the pushed one put the press
     # forearm back into the box: 36 mm on box-30x52, 81 mm on the hexagon.)
     groups = [(hands, pushed)]
+    near_note = ""
     if others:
-        nearer, m_near = plan_moved(np.array(scene["axis"], float), across, "first-posture-near")
-        # Each of those arms from whichever plan leaves it clearer of both the
-        # expected box and the box that much nearer (on the expected place's
-        # waist the nearer plan's arm once started 19 mm inside the expected box).
+        axis, up = np.array(scene["axis"], float), np.array(scene["up"], float)
+        nearer, m_near = plan_moved(axis, across, "first-posture-near", same_branch(others))
+        # and for that nearer box lifted OTHERS_LIFT_M, so that a hand standing off above its top
+        # face, and the forearm that reaches it over the near edge, are that much higher
+        lift = axis * m_near + up * OTHERS_LIFT_M
+        try:
+            raised, m_raised = plan_moved(lift / np.linalg.norm(lift), float(np.linalg.norm(lift)),
+                                          "first-posture-raised", same_branch(others))
+        except RunError:  # only a place to wait in: no plan for it leaves the expected place's arm
+            raised, m_raised = nominal, 0.0
+        rise = m_raised / float(np.linalg.norm(lift))  # of the lift, what the robot took on the nominal branch
+        # Each of those arms from whichever plan leaves it clearest of the box anywhere in the
+        # placement range (range_clearance). Measured on the 200-object campaign, seed 1218: chosen
+        # by the clearance of the expected box and of the box m_near nearer only, the left forearm
+        # started 6-26 mm inside boxes placed 3-6 cm nearer (8 of the 28 failed runs).
         robot = Robot()
         target = json.loads(pathlib.Path(args.target).read_text())["object"]
         tv, td = np.array(target["vertices"], float), float(target["depth"])
-        shift = m_near * np.array(scene["axis"], float)
+        candidates = [("the expected place", nominal), (f"it {m_near * 100:.1f} cm nearer the robot", nearer),
+                      (f"it {rise * m_near * 100:.1f} cm nearer and {rise * OTHERS_LIFT_M * 100:.1f} cm higher", raised)]
         for h in others:
+            idx = arm_joints(h, names)
+
             def clear(source):
                 q = nominal["q"][0].astype(float).copy()
-                idx = arm_joints(h, names)
                 q[idx] = source["q"][0][idx]
-                pts = arm_points(robot, q, h)
-                return min(box_clearance(pts, tv, td, scene), box_clearance(pts, tv, td, scene, shift))
-            idx = arm_joints(h, names)
-            branch = float(np.max(np.abs(nearer["q"][0][idx] - nominal["q"][0][idx])))
+                return range_clearance(arm_points(robot, q, h), tv, td, scene)
             # another IK branch (measured: l_shoulder_roll 3.1 rad away) would make the ARM
             # approach swing the arm round at the velocity limit (a velocity_limit fault)
-            pick = nearer if branch <= MAX_ARM_CHANGE_RAD and clear(nearer) >= clear(nominal) else nominal
+            ok = [(clear(p), -i, what, p) for i, (what, p) in enumerate(candidates)
+                  if float(np.max(np.abs(p["q"][0][idx] - nominal["q"][0][idx]))) <= MAX_ARM_CHANGE_RAD]
+            c, _, what, pick = max(ok, key=lambda o: o[:2])
+            log(f"  first posture: the {h} arm's clearance of the placement range, by plan: "
+                + ", ".join(f"{w} {x * 1000:.0f} mm" for x, _, w, _ in ok))
             groups.append(([h], pick))
-            if pick is nominal:
-                others = [o for o in others if o != h]
-                log(f"  first posture: the {h} arm as planned for the expected place (clearer there)")
+            near_note += f"; the {h} arm as planned for {what} ({c * 1000:.0f} mm clear of the placement range)"
     qcols = [c for c in range(len(nominal.kinds)) if nominal.kinds[c] == 1]  # kind 1: q, index = joint
     for group, source in groups:
         for h in group:
@@ -226,8 +259,7 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
                 nominal.set_channel(c, col)
     path.write_bytes(write_plan(nominal))
     log(f"  first posture: the {', '.join(hands)} hand{'s' if len(hands) > 1 else ''} of the starting contacts "
-        f"{m_push * 100:.1f} cm off the expected box"
-        + (f"; the {', '.join(others)} arm as planned for it {m_near * 100:.1f} cm nearer the robot" if others else ""))
+        f"{m_push * 100:.1f} cm off the expected box" + near_note)
     return path
 
 
