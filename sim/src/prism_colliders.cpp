@@ -73,10 +73,36 @@ double prism_signed_distance(const Eigen::Vector3d& point, const BoxPrism& prism
 std::vector<ContactPoint> prism_table_contacts(const BoxPrism& prism, const Eigen::Isometry3d& pose,
                                                const TableTop& table) {
   std::vector<ContactPoint> out;
-  for (const Eigen::Vector3d& corner : prism.corners()) {
-    const Eigen::Vector3d p = pose * corner;
-    const double depth = table.height - p.z();
-    if (depth > 0 && table.contains(p.x(), p.y())) out.push_back({p, Eigen::Vector3d::UnitZ(), depth});
+  const std::vector<Eigen::Vector3d> corners = prism.corners();
+  std::vector<Eigen::Vector3d> world(corners.size());
+  for (size_t i = 0; i < corners.size(); ++i) world[i] = pose * corners[i];
+  auto below = [&](const Eigen::Vector3d& p) { return table.height - p.z(); };
+  for (const Eigen::Vector3d& p : world)
+    if (below(p) > 0 && table.contains(p.x(), p.y())) out.push_back({p, Eigen::Vector3d::UnitZ(), below(p)});
+  // Where a prism edge below the top runs off the table, the table's edge holds
+  // it there: a contact where it crosses the boundary. Without these a box
+  // resting with one bottom corner a centimetre past the table's edge kept three
+  // corner contacts and tipped about their diagonal (-5.6 deg within 0.4 s, the
+  // 200-object campaign's seed 1218: 4 runs failed so).
+  const size_t n = prism.polygon.size();
+  auto edge = [&](size_t a, size_t b) {
+    const Eigen::Vector3d &pa = world[a], &pb = world[b];
+    if (!(below(pa) > 0 && below(pb) > 0) || table.contains(pa.x(), pa.y()) == table.contains(pb.x(), pb.y())) return;
+    const Eigen::Vector3d& in = table.contains(pa.x(), pa.y()) ? pa : pb;
+    const Eigen::Vector3d& off = table.contains(pa.x(), pa.y()) ? pb : pa;
+    double s = 1.0;  // the first boundary the segment from `in` to `off` crosses, as a fraction of it
+    for (int axis = 0; axis < 2; ++axis) {
+      const double d = off(axis) - in(axis);
+      if (d > 0 && off(axis) > table.hi(axis)) s = std::min(s, (table.hi(axis) - in(axis)) / d);
+      if (d < 0 && off(axis) < table.lo(axis)) s = std::min(s, (table.lo(axis) - in(axis)) / d);
+    }
+    const Eigen::Vector3d p = in + s * (off - in);
+    out.push_back({p, Eigen::Vector3d::UnitZ(), below(p)});
+  };
+  for (size_t i = 0; i < n; ++i) {
+    edge(i, (i + 1) % n);          // the end faces' outlines
+    edge(n + i, n + (i + 1) % n);
+    edge(i, n + i);                // along the depth
   }
   return out;
 }

@@ -2,7 +2,8 @@
 // rather than taken from ODE's general convex colliders (which, with libccd,
 // give one approximate point per pair): hand sphere against the box prism (one
 // point, exact normal and depth), and box prism against the table top (every
-// corner below it, so a box resting on a face gets all its corners).
+// corner below it, so a box resting on a face gets all its corners, and where
+// such a face overhangs the table, the points where its edges cross the table's edge).
 #pragma once
 
 #include "box_prism.hpp"
@@ -29,8 +30,10 @@ std::optional<ContactPoint> sphere_prism_contact(const Eigen::Vector3d& center, 
 // Signed distance from a point to the prism's surface (negative inside).
 double prism_signed_distance(const Eigen::Vector3d& point, const BoxPrism& prism, const Eigen::Isometry3d& pose);
 
-// One contact per prism corner below the table top and above its extent; the
-// normal is world +z (out of the table, into the box).
+// One contact per prism corner below the table top and above its extent, and
+// one where a prism edge below the top crosses the table's boundary (the
+// table's edge holding a box that overhangs it); the normal is world +z (out
+// of the table, into the box).
 std::vector<ContactPoint> prism_table_contacts(const BoxPrism& prism, const Eigen::Isometry3d& pose,
                                                const TableTop& table);
 

@@ -98,6 +98,10 @@ TEST(ArmIk, KeepsTheArmsOutOfTheBoxForEveryShippedTarget) {
       if (stage == "ik") ik_ms = t;
     std::printf("[ CLEAR    ] %s: arm clearance %.1f mm in the plan (ik %.1f ms), %.1f mm with the box as obstacle "
                 "(hands within %.1e m, ik %.1f ms)\n", name, 1e3 * before, ik_ms, 1e3 * after, worst_hand, ms);
-    EXPECT_LT(ms, 1000.0);  // a pathological slowdown only
+    // A pathological slowdown only, as a ratio to the plan's own IK stage measured in this
+    // process (re-solving from the plan's hand positions took 0.6-0.7 of it on a quiet machine,
+    // 0.5-1.1 in the sanitized build beside two closed-loop batches, where an absolute 1 s failed:
+    // both took 0.4-1.3 s there).
+    EXPECT_LT(ms, 3.0 * ik_ms) << "ms";
   }
 }

@@ -97,5 +97,29 @@ TEST(PrismColliders, TableContactsAtTheCornersBelowTheTopAndOverTheTable) {
   EXPECT_TRUE(prism_table_contacts(p, t, top).empty());
 }
 
+TEST(PrismColliders, AFaceOverhangingTheTableIsHeldAlongTheTableEdge) {
+  // The box moved towards the robot until its near bottom corners are 2 cm
+  // past the table's near edge (x = lo): those corners get no contact, and the
+  // two edges along the box's bottom that leave the table get one each, on the
+  // table's edge at the edges' depth.
+  const SimInputs in = test::shipped_inputs();
+  const BoxPrism p = make_box_prism(in.target.object);
+  Eigen::Isometry3d t = box_rest_pose(in.scene, p, {});
+  t.translation().z() -= 1e-4;
+  const TableTop top = table_from_scene(in.scene);
+  double near = 1e9;
+  for (const Eigen::Vector3d& c : p.corners()) near = std::min(near, (t * c).x());
+  t.translation().x() += top.lo.x() - near - 0.02;
+  const auto cs = prism_table_contacts(p, t, top);
+  ASSERT_EQ(cs.size(), 4u);
+  int on_edge = 0;
+  for (const ContactPoint& c : cs) {
+    EXPECT_TRUE(top.contains(c.position.x(), c.position.y()));
+    EXPECT_NEAR(c.depth, 1e-4, 1e-12);
+    on_edge += std::abs(c.position.x() - top.lo.x()) < 1e-12;
+  }
+  EXPECT_EQ(on_edge, 2);
+}
+
 }  // namespace
 }  // namespace exemplar::sim

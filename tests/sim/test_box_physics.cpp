@@ -59,6 +59,22 @@ TEST(BoxPhysics, LeftAloneDriftsLessThanOneMillimetreInTenSeconds) {
   EXPECT_EQ(r.max_robot_contacts, 0);
 }
 
+TEST(BoxPhysics, OverhangingTheTableEdgeItStillRests) {
+  // Placed 32 cm farther from the robot, the shipped box's far bottom edge is
+  // 2 cm past the table's far edge (0.45 m beyond the pivot; the box is 0.30 m
+  // deep), well clear of the robot: the table's edge holds it and it stays flat
+  // and put. With contacts at the corners only it kept the two near ones and
+  // tipped over the edge.
+  SimInputs in = shipped_inputs();
+  in.scenario.box.across = -0.32;
+  const BoxRun r = run_box(in, 0.0, 2.0);
+  EXPECT_EQ(r.max_robot_contacts, 0);
+  EXPECT_EQ(r.final_table_contacts, 4) << "two corners and two points on the table's edge";
+  EXPECT_LT(std::abs(r.final_theta), 1e-3) << "rad";
+  EXPECT_LT(r.max_drift, 1e-3) << "m";
+  EXPECT_LT(r.final_speed, 1e-3);
+}
+
 TEST(BoxPhysics, TiltedPastItsCriticalAngleFallsOntoItsNextFace) {
   const SimInputs in = shipped_inputs();
   const double crit = critical_angle(in);
