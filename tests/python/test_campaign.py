@@ -34,16 +34,16 @@ OBJECTS = 20
 PLANNED_MIN = 0.90           # of the objects, the fraction that gets a plan
 SUCCESS_OF_PLANNED_MIN = 1.0  # of the planned runs, the fraction that succeeds with all seven checks
 # What the library and the fixes give today (issue 12 is not done: its thresholds above are xfail
-# below, with these numbers), as floors this fast-tier campaign must keep, set under the measured
-# values because runs do not repeat exactly yet (issue 13), one object under each. Measured on seed 1
-# with data/strategies (six strategies, the 0.8 s pre-roll), twice alike: 16 of 20 planned (refused:
-# joint torque 2 -- obj-0003, 8.4 kg, waist_roll 172 N m with tall-push-press's later press --,
-# ground role of every strategy 1, ik 1); of the 16, 12 succeeded (the failures: hand slip on
-# push-press, flat-push-press and lean-out-push-press, two of them also over the force bound).
-# The session before: 17 planned, 14-16 of them succeeded over four runs.
-PLANNED_FLOOR = 0.75
-SUCCESS_OF_PLANNED_FLOOR = 0.65
-MEASURED = "16/20 planned, 12 of the 16 succeeded (seed 1, data/strategies)"
+# below, with these numbers), as floors this fast-tier campaign must keep, one object under the
+# measured values. Measured on seed 1 with data/strategies (six strategies, the 0.8 s pre-roll, the
+# first posture clear of the whole placement range, the table's edge holding an overhanging box):
+# 15 of 20 planned (refused: joint velocity of every strategy that covers obj-0002, waist_roll torque
+# on obj-0003, IK clearance on obj-0004, and two by every strategy's ground role or torque where
+# vision saw the box); of the 15, 12 succeeded (the 3 failures: the force bound). The session
+# before, with the first posture chosen on two boxes only: 16 planned, 12 of them succeeded.
+PLANNED_FLOOR = 0.70
+SUCCESS_OF_PLANNED_FLOOR = 0.70
+MEASURED = "15/20 planned, 12 of the 15 succeeded (seed 1, data/strategies)"
 # The campaign's default DEMO: the strategy library (data/strategies).
 LIBRARY_IN_USE = DEFAULT_DEMO.is_dir() or DEFAULT_DEMO.name == "library.json"
 SHAPE_ONLY = {"ground role", "empty region"}  # refusals of the region stage: by the object's shape and mu_hand alone
