@@ -89,6 +89,11 @@ def test_joint_states_stopping_halfway_put_the_firmware_in_safe_mode_within_3_cy
     # The simulator cuts its joint_state_t at 4.2 s of simulated time: START
     # comes at 2-3.5 s (vision, planning, the 1 s approach), so mid-plan. The
     # firmware, in lockstep, steps on its own timer 50 ms after the last one.
+    # Load it tolerates: one busy process per core (--cpu-hog: 3 of 3 passed,
+    # 2026-12-18). Beside that and a 2-job closed-loop campaign as well it once
+    # faulted on torque_limit (0x4) instead; a 50 ms wall-clock stall before the
+    # cut (the firmware then steps on its timer early, on a stale state) would
+    # explain it, but it did not recur, so that is not confirmed.
     out = tmp_path / "cut"
     r, result = run(repo_root, "box-30x52", out, "--lockstep-timeout-s", "0.05", "--sim-arg=--stop-joint-state-at-s",
                     "--sim-arg=4.2", "--settle-s", "1.0")
