@@ -45,43 +45,53 @@ std::string at_time(double t) {
 // when it lifts. Both are equilibria under the same load, so the blend is one
 // as long as the flat solution's ground force stays on the bottom face inside
 // its friction cone (checked; a sample where it does not keeps the LP's).
+// Sample k has the box at rest on its bottom face: no rotation, rate or acceleration.
+bool rests_flat(const ForceTrack& tr, size_t k) {
+  return tr.theta[k] == 0.0 && (tr.theta_ddot.empty() || (tr.theta_dot[k] == 0.0 && tr.theta_ddot[k] == 0.0));
+}
+
+// The forces on a box resting flat: each active hand presses `least[c]` along
+// its normal, the table carries the rest. Returns false (and leaves `out`
+// partly filled) where the table's resultant would leave the bottom face or
+// its friction cone, i.e. where the table alone cannot take the rest.
+bool resting_forces(const ForceTrack& tr, const std::vector<bool>& active, const std::vector<double>& least,
+                    double gravity, ForceSolution& out) {
+  const Object& o = *tr.object;
+  const Vec2 pivot = o.pivot(), far = o.vertices[(static_cast<size_t>(o.pivot_index) + 1) % o.vertices.size()];
+  const double W = tr.mass * gravity;
+  out = ForceSolution{};
+  out.hand_force.assign(tr.points.size(), Vec2::Zero());
+  out.normal.assign(tr.points.size(), 0.0);
+  out.tangential.assign(tr.points.size(), 0.0);
+  Vec2 sum(0.0, -W);
+  for (size_t c = 0; c < tr.points.size(); ++c) {
+    if (!active[c]) continue;
+    out.normal[c] = least[c];
+    out.hand_force[c] = out.normal[c] * tr.normals[c];
+    out.hand_torque += cross2(tr.points[c] - pivot, out.hand_force[c]);
+    out.objective += out.normal[c];
+    sum += out.hand_force[c];
+  }
+  out.ground_force = -sum;  // the table's resultant, acting at x_cop along the bottom face
+  const double torque = cross2(o.com - pivot, Vec2(0.0, -W)) + out.hand_torque;
+  const double x_cop = out.ground_force.y() > 0 ? -torque / out.ground_force.y() : -1.0;
+  return out.ground_force.y() > 0 && x_cop >= 0 && x_cop <= (far - pivot).x() &&
+         std::abs(out.ground_force.x()) <= tr.mu_ground * out.ground_force.y();
+}
+
 void flat_support_ramp(ForceTrack& tr, double gravity) {
   const size_t n = tr.t.size();
-  auto flat = [&](size_t k) {
-    return tr.theta[k] == 0.0 && (tr.theta_dot.empty() || (tr.theta_dot[k] == 0.0 && tr.theta_ddot[k] == 0.0));
-  };
   size_t moving = 0;
-  while (moving < n && flat(moving)) ++moving;
+  while (moving < n && rests_flat(tr, moving)) ++moving;
   if (moving == 0 || moving >= n) return;
   size_t first = moving;
   for (size_t k = 0; k < moving && first == moving; ++k)
     for (bool on : tr.active[k]) if (on) { first = k; break; }
   if (first + 1 >= moving) return;
-  const Object& o = *tr.object;
-  const Vec2 pivot = o.pivot(), far = o.vertices[(static_cast<size_t>(o.pivot_index) + 1) % o.vertices.size()];
-  const double W = tr.mass * gravity, span = tr.t[moving] - tr.t[first];
+  const double span = tr.t[moving] - tr.t[first];
   for (size_t k = first; k < moving; ++k) {
     ForceSolution f;  // the flat solution
-    f.hand_force.assign(tr.points.size(), Vec2::Zero());
-    f.normal.assign(tr.points.size(), 0.0);
-    f.tangential.assign(tr.points.size(), 0.0);
-    Vec2 sum(0.0, -W);
-    double torque = cross2(o.com - pivot, Vec2(0.0, -W));
-    for (size_t c = 0; c < tr.points.size(); ++c) {
-      if (!tr.active[k][c]) continue;
-      f.normal[c] = tr.min_normal[k][c];
-      f.hand_force[c] = f.normal[c] * tr.normals[c];
-      f.hand_torque += cross2(tr.points[c] - pivot, f.hand_force[c]);
-      f.objective += f.normal[c];
-      sum += f.hand_force[c];
-    }
-    torque += f.hand_torque;
-    f.ground_force = -sum;  // the table's resultant, acting at x_cop along the bottom face
-    const double x_cop = f.ground_force.y() > 0 ? -torque / f.ground_force.y() : -1.0;
-    const double bottom = (far - pivot).x();
-    if (!(f.ground_force.y() > 0) || x_cop < 0 || x_cop > bottom ||
-        std::abs(f.ground_force.x()) > tr.mu_ground * f.ground_force.y())
-      continue;
+    if (!resting_forces(tr, tr.active[k], tr.min_normal[k], gravity, f)) continue;
     const double x = (tr.t[k] - tr.t[first]) / span, s = x * x * (3 - 2 * x);
     ForceSolution& lp = tr.forces[k];
     for (size_t c = 0; c < tr.points.size(); ++c) {
@@ -149,13 +159,10 @@ void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, do
     double scale = 1.0;
     ForceSolution sol;
     const bool untouched = std::none_of(fp.hands.begin(), fp.hands.end(), [](const HandContact& h) { return h.active; });
-    if (untouched && fp.rotation == 0.0 && fp.omega == 0.0 && fp.alpha == 0.0) {
+    if (untouched && rests_flat(tr, k)) {
       // At rest on its bottom face with no hand on it (a pre-roll): the table holds
       // the box there, which the pivot-only ground contact of the LP cannot say.
-      sol.hand_force.assign(fp.hands.size(), Vec2::Zero());
-      sol.normal.assign(fp.hands.size(), 0.0);
-      sol.tangential.assign(fp.hands.size(), 0.0);
-      sol.ground_force = Vec2(0.0, fp.mass * fp.gravity);
+      resting_forces(tr, tr.active[k], std::vector<double>(tr.points.size(), 0.0), gravity, sol);
     } else try {
       sol = solve_contact_forces(fp);
     } catch (const ForceError& e) {
