@@ -531,8 +531,17 @@ void plan_stage::dynamics(const PlanInputs& in, const PlanOptions& opt, Plan& pl
   if (const JointSpeed v = fastest_joint(robot, plan); v.ratio > 1) throw PlanError("joint velocity", speed_text(robot, v));
   for (Eigen::Index j = 0; j < dof; ++j) {
     const JointInfo& info = joints[static_cast<size_t>(j)];
-    Eigen::Index k;
-    const double tmax = (plan.tau_id.col(j) + plan.tau_contact.col(j)).cwiseAbs().maxCoeff(&k);
+    // The sum is what the joint gives; each part is a channel of the table,
+    // which holds it within the effort too (docs/plan-format.md). Checking the
+    // sum alone passed tau_id[2] = 150.9 N m (limit 150) under an opposing
+    // contact torque (a campaign object), and the table stage then refused to
+    // write the plan: an error where the verdict is a joint torque refusal.
+    Eigen::Index k, k_id, k_contact;
+    double tmax = (plan.tau_id.col(j) + plan.tau_contact.col(j)).cwiseAbs().maxCoeff(&k);
+    const double id_max = plan.tau_id.col(j).cwiseAbs().maxCoeff(&k_id);
+    const double contact_max = plan.tau_contact.col(j).cwiseAbs().maxCoeff(&k_contact);
+    if (id_max > tmax) tmax = id_max, k = k_id;
+    if (contact_max > tmax) tmax = contact_max, k = k_contact;
     if (tmax > info.effort) {
       std::ostringstream s;
       s << info.name << " needs " << tmax << " N m at " << at_time(tg.t[static_cast<size_t>(k)]) << " (limit "
