@@ -13,6 +13,7 @@
 #include <sys/stat.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -27,6 +28,7 @@ struct PlanArgs {
   std::string robot = EXEMPLAR_DATA "/robot/humanoid.urdf";
   std::string scene = EXEMPLAR_DATA "/scene.json";
   std::string select = "nearest";
+  std::string start_posture;  // a plan table: its first row's joint angles
   bool plots = true;
   PlanOptions options;
 };
@@ -110,6 +112,22 @@ void finish_plan(const PlanArgs& a, const Plan& plan, const Demonstration& demo,
   if (!a.report.empty()) write_report(a.report, plan, demo, target, robot, scene, opt.select, a.plots, strategy);
 }
 
+// --start-posture: the joint angles of a plan table's first row, for this robot (identity and joint count).
+Eigen::VectorXd start_posture(const std::string& path, const RobotModel& robot) {
+  PlanTable t;
+  try {
+    t = decode_plan(read_plan_file(path), robot.identity(), robot.dof());
+  } catch (const std::exception& e) {
+    throw InputError("--start-posture " + path, e.what());
+  }
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(robot.dof()), std::nan(""));
+  for (size_t c = 0; c < t.channels.size(); ++c)
+    if (t.channels[c].kind == static_cast<uint16_t>(ChannelKind::Q) && t.channels[c].index < robot.dof())
+      q[t.channels[c].index] = t.samples(0, static_cast<Eigen::Index>(c));
+  if (!q.allFinite()) throw InputError("--start-posture " + path, "the table has no q channel for every joint");
+  return q;
+}
+
 int run_plan(const PlanArgs& a) {
   const std::vector<std::string> demo_paths(a.inputs.begin(), a.inputs.end() - 1);
   const std::string& target_path = a.inputs.back();
@@ -119,6 +137,7 @@ int run_plan(const PlanArgs& a) {
   const Scene scene = Scene::load(a.scene);
   PlanOptions opt = a.options;
   opt.select = a.select == "center" ? Select::Center : Select::Nearest;
+  if (!a.start_posture.empty()) opt.start_q = start_posture(a.start_posture, robot);
 
   if (library.single_demonstration) {
     // One demonstration: the output of the planner before libraries existed.
@@ -198,6 +217,13 @@ Runner add_plan_command(CLI::App& app) {
                   "s of the box at rest before the demonstrated motion, in which every hand lands on it from its "
                   "stand-off (python -m exemplar.run asks for 0.8)")
       ->check(CLI::Range(0.0, 5.0))->capture_default_str();
+  cmd->add_option("--start-posture", a->start_posture,
+                  "A plan table whose first row is where the robot stands: the plan then starts there, its "
+                  "pre-roll --start-blend-s longer, the hands brought from it to their stand-offs clear of the box "
+                  "(python -m exemplar.run passes the simulator's first posture)")
+      ->check(CLI::ExistingFile)->type_name("PLAN");
+  cmd->add_option("--start-blend-s", a->options.start_blend_s, "With --start-posture: s the hands take to come from it")
+      ->check(CLI::Range(0.2, 5.0))->capture_default_str();
   cmd->add_option("--max-time-scale", a->options.max_time_scale,
                   "Largest uniform slow-down of a plan whose joints would exceed their velocity limits (dimensionless, >= 1)")
       ->check(CLI::Range(1.0, 10.0))->capture_default_str();

@@ -231,6 +231,80 @@ std::vector<Eigen::Vector4d> box_obstacle(const Object& obj, double depth, doubl
   return box;
 }
 
+// The lead-in from a start posture (PlanOptions::start_q) to the plan
+// proper's first sample q0, in joint space, rest to rest: straight there, or,
+// where that line takes an arm within the IK's clearance floor of the box or a
+// hand sphere within kLeadInAir of it (each less where an end already is
+// nearer), through a via posture with the hands that much higher than at q0
+// (an IK solve), in two legs of half the time each; the least lift of
+// kLeadInLifts that clears, else the clearest.
+//
+// Why joint space and not the IK along a hand path: the IK's smoothing terms
+// missed q0 by 0.2-0.35 rad (l_wrist_pitch, at any posture weight), and the
+// miss, blended out, put forearms on the box; one IK solve through lead-in and
+// plan together changed the plan proper (more joint torque and IK clearance
+// refusals: 152 and 134 of seed 20261218's 200 objects planned, against 156).
+struct LeadIn {
+  std::vector<Eigen::VectorXd> q;  // samples 0 .. n - 1 (q0 is the plan proper's first)
+  double lift_m = 0;               // of the via posture (0: straight)
+  double clearance_m = 0;          // least of the arms' clearance and the hands' gap over it
+};
+
+constexpr double kLeadInLifts[] = {0.0, 0.05, 0.10, 0.15, 0.20, 0.25};  // m
+constexpr double kLeadInAir = 0.02;  // m, a hand sphere's gap from the box
+
+LeadIn lead_in_joints(const RobotModel& robot, const IkOptions& ik, const Eigen::VectorXd& start, const Eigen::VectorXd& q0,
+                      const HandTargets& at_q0, const std::vector<Eigen::Vector4d>& box, const Eigen::Vector3d& up, size_t n) {
+  const auto gap = [&](const Eigen::VectorXd& q) {  // the arms' clearance, and each hand sphere's (a lower bound)
+    double arms = arm_clearance(robot, q, box, 5), hands = INFINITY;
+    for (const Hand h : {Hand::Right, Hand::Left}) {
+      double d = -INFINITY;
+      for (const Eigen::Vector4d& f : box) d = std::max(d, f.head<3>().dot(robot.hand_center(q, h)) - f[3]);
+      hands = std::min(hands, d - robot.hand_radius());
+    }
+    return std::make_pair(arms, hands);
+  };
+  const auto [arms_a, hands_a] = gap(start);
+  const auto [arms_b, hands_b] = gap(q0);
+  const double need_arms = std::min({ik.clearance_floor, arms_a, arms_b}) - 1e-9;
+  const double need_hands = std::min({kLeadInAir, hands_a, hands_b}) - 1e-9;
+  LeadIn best;
+  double best_score = -INFINITY;
+  for (const double lift : kLeadInLifts) {
+    LeadIn c;
+    c.lift_m = lift;
+    Eigen::VectorXd via = q0;
+    if (lift > 0) {
+      HandTargets t = at_q0;
+      t.right += lift * up, t.left += lift * up;
+      t.right_carried = t.left_carried = false;
+      t.obstacle = box;
+      try {
+        const std::vector<Eigen::VectorXd> ref{q0};
+        via = ArmIk(robot, ik).solve({t}, &ref)[0];
+      } catch (const IkError&) {
+        break;  // the hands cannot be that high: a higher via will not do either
+      }
+    }
+    const size_t half = lift > 0 ? n / 2 : n;
+    double score = INFINITY;  // the least margin over the requirement
+    for (size_t k = 0; k < n; ++k) {
+      const Eigen::VectorXd q = k < half ? Eigen::VectorXd(start + (via - start) * rest_to_rest(static_cast<double>(k) / static_cast<double>(half)))
+                                         : Eigen::VectorXd(via + (q0 - via) * rest_to_rest(static_cast<double>(k - half) / static_cast<double>(n - half)));
+      const auto [arms, hands] = gap(q);
+      score = std::min({score, arms - need_arms, hands - need_hands});
+      c.clearance_m = k ? std::min({c.clearance_m, arms, hands}) : std::min(arms, hands);
+      c.q.push_back(q);
+    }
+    if (score > best_score) best_score = score, best = c;
+    if (score >= 0) break;
+  }
+  if (best.q.empty()) {  // no via could be solved: straight
+    for (size_t k = 0; k < n; ++k) best.q.push_back(start + (q0 - start) * rest_to_rest(static_cast<double>(k) / static_cast<double>(n)));
+  }
+  return best;
+}
+
 // Central differences (second-order one-sided at the ends) along the rows.
 Eigen::MatrixXd differentiate(const Eigen::MatrixXd& x, double dt) {
   const Eigen::Index n = x.rows();
@@ -339,8 +413,10 @@ void plan_stage::retiming(const PlanInputs& in, const PlanOptions& opt, Plan& pl
   const double t_end = slowed ? t0 + scale * T : demo.t.back();
   const size_t n = static_cast<size_t>(std::llround((slowed ? scale * T : T) * opt.rate_hz)) + 1;
   // The pre-roll: whole samples of the box at rest before the demonstrated motion,
-  // which (and every contact window) then starts `pre` later.
-  const size_t n_pre = static_cast<size_t>(std::llround(opt.preroll_s * opt.rate_hz));
+  // which (and every contact window) then starts `pre` later; with a start
+  // posture, first start_blend_s in which the hands come from it (arm_motion).
+  const double lead_in = opt.start_q.size() ? opt.start_blend_s : 0.0;
+  const size_t n_pre = static_cast<size_t>(std::llround((opt.preroll_s + lead_in) * opt.rate_hz));
   const double pre = static_cast<double>(n_pre) * dt;
   ForceTrack& tg = plan.target;
   tg.object = &plan.problem.target;
@@ -361,6 +437,7 @@ void plan_stage::retiming(const PlanInputs& in, const PlanOptions& opt, Plan& pl
     plan.theta_dot.push_back(slowed ? s.theta_dot / scale : s.theta_dot);
   }
   plan.preroll_s = pre;
+  plan.lead_in_s = opt.start_q.size() ? std::min(pre, opt.start_blend_s) : 0.0;
   for (size_t c = 0; c < demo.contacts.size(); ++c) {
     const Chosen& ch = *plan.regions.contacts[c].chosen;
     tg.points.push_back(ch.point);
@@ -454,6 +531,12 @@ void plan_stage::arm_motion(const PlanInputs& in, const PlanOptions& opt, Plan& 
     if (opt.arm_clearance) targets[k].obstacle = box_obstacle(*tg.object, target.object.depth, tg.theta[k], scene);
   }
   const Eigen::VectorXd home = scene.home_pose(robot.description());
+  // The lead-in (PlanOptions::start_q): its first start_blend_s, from the
+  // start posture to the plan proper's first sample (lead_in_joints).
+  const size_t n_lead = opt.start_q.size() ? std::min(n - 1, static_cast<size_t>(std::llround(opt.start_blend_s * opt.rate_hz))) : 0;
+  if (n_lead > 0 && static_cast<size_t>(opt.start_q.size()) != robot.dof())
+    throw InputError("start posture", std::to_string(opt.start_q.size()) + " joint values for a robot of " +
+                                          std::to_string(robot.dof()) + " joints");
   IkOptions ik_options;
   ik_options.posture = home;
   ik_options.w_carry = opt.carry_weight;
@@ -469,15 +552,30 @@ void plan_stage::arm_motion(const PlanInputs& in, const PlanOptions& opt, Plan& 
     ik_options.w_accel *= s * s * s * s;
   }
   std::vector<Eigen::VectorXd> qs;
+  size_t first = n_lead;  // the first sample of the plan proper
   try {
+    // The plan proper (from the lead-in's end): as without a start posture,
+    // its first sample the pure posture solution.
+    const std::vector<HandTargets> proper(targets.begin() + static_cast<std::ptrdiff_t>(n_lead), targets.end());
+    std::vector<double> t_proper(tg.t.begin() + static_cast<std::ptrdiff_t>(n_lead), tg.t.end());
+    for (double& t : t_proper) t -= static_cast<double>(n_lead) * dt;  // the demonstrator's joints as without a lead-in
     if (!demo.joint_q.empty()) {
-      const std::vector<Eigen::VectorXd> ref = reference_joints(demo, robot, tg.t, home);
-      qs = ArmIk(robot, ik_options).solve(targets, &ref);
+      const std::vector<Eigen::VectorXd> ref = reference_joints(demo, robot, t_proper, home);
+      qs = ArmIk(robot, ik_options).solve(proper, &ref);
     } else {
-      qs = ArmIk(robot, ik_options).solve(targets);
+      qs = ArmIk(robot, ik_options).solve(proper);
+    }
+    if (n_lead > 0) {
+      first = 0;
+      const std::vector<Eigen::Vector4d> box = box_obstacle(*tg.object, target.object.depth, 0.0, scene);
+      const LeadIn lead = lead_in_joints(robot, ik_options, opt.start_q, qs[0], targets[n_lead], box, scene.up, n_lead);
+      plan.lead_in_lift_m = lead.lift_m;
+      plan.lead_in_clearance_m = lead.clearance_m;
+      qs.insert(qs.begin(), lead.q.begin(), lead.q.end());
     }
   } catch (const IkError& e) {
-    throw PlanError("ik", std::string(e.what()) + " (" + at_time(tg.t[std::min(e.sample, n - 1)]) + ")");
+    const size_t k = std::min(e.sample + first, n - 1);
+    throw PlanError("ik", std::string(e.what()) + " (" + at_time(tg.t[k]) + (k < n_lead ? ", in the lead-in from the start posture" : "") + ")");
   }
   const Eigen::Index dof = static_cast<Eigen::Index>(robot.dof());
   plan.q.resize(static_cast<Eigen::Index>(n), dof);
@@ -562,7 +660,11 @@ void plan_stage::table(const PlanInputs& in, const PlanOptions& opt, Plan& plan)
   table.robot_name = robot.name();
   table.robot_identity = robot.identity();
   table.period_us = static_cast<uint32_t>(std::llround(1e6 / opt.rate_hz));
-  const std::vector<std::pair<float, float>> gains = joint_gains(robot, plan.q, opt);
+  // Gains from the plan proper's postures: the lead-in's (the arms in free
+  // space) halved r_shoulder_pitch's kp on seed 20261218's obj-0008 and -0012,
+  // whose pushes then went over the force bound.
+  const Eigen::Index lead_rows = static_cast<Eigen::Index>(std::llround(plan.lead_in_s * opt.rate_hz));
+  const std::vector<std::pair<float, float>> gains = joint_gains(robot, plan.q.bottomRows(plan.q.rows() - lead_rows), opt);
   for (size_t i = 0; i < joints.size(); ++i) {
     const JointInfo& j = joints[i];
     table.lower.push_back(static_cast<float>(j.lower));

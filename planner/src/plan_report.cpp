@@ -175,6 +175,9 @@ Json plan_summary_json(const Plan& plan, const RobotModel& robot) {
           {"phi", plan.retiming.phi},
           {"duration", plan.preroll_s + plan.retiming.duration * plan.time_scale},  // s, the plan's length
           {"preroll_s", plan.preroll_s},  // s of the box at rest before the (slowed) demonstrated motion
+          {"lead_in_s", plan.lead_in_s},  // s of it in which the joints come from the start posture (--start-posture)
+          {"lead_in_lift_m", plan.lead_in_lift_m},  // its via posture's hands this much higher (0: straight)
+          {"lead_in_clearance_m", plan.lead_in_clearance_m},  // the arms' and hands' least gap from the box over it
           {"time_scale", plan.time_scale},
           {"time_scale_reason", plan.time_scale == 1.0 ? "every joint within its velocity limit at the demonstration's pace"
                                                        : plan.time_scale_reason},

@@ -7,13 +7,13 @@ namespace exemplar {
 
 namespace {
 
-double quintic(double x) { return x * x * x * (10 + x * (6 * x - 15)); }  // 0 -> 1, rest to rest
-
 double landing_standoff(double tau, double speed) {  // d(tau) of the landing, at rest at tau = 0
   return tau <= kEndBlend ? speed * tau * tau / (2 * kEndBlend) : speed * (tau - 0.5 * kEndBlend);
 }
 
 }  // namespace
+
+double rest_to_rest(double s) { return s * s * s * (10 + s * (6 * s - 15)); }
 
 double landing_time(const PlanOptions& o) {
   if (!(o.landing_distance_m > 0) || !(o.landing_speed_mps > 0)) return 0.0;
@@ -38,12 +38,12 @@ double standoff(const DemoContact& c, double t, double t_end, const PlanOptions&
     const double rise = std::max(o.approach_clearance_m - d1, 0.0);
     const double x = std::clamp((tau - land) / far, 0.0, 1.0);
     const double h = x * (1 - x) * (1 - x) * (1 - x) * (1 + 3 * x);
-    return d1 + rise * quintic(x) + v * far * h;
+    return d1 + rise * rest_to_rest(x) + v * far * h;
   }
   const double span = std::min(o.approach_time_s, room);
   if (span < 0.25 * o.approach_time_s) return 0.0;
   const double s = std::clamp(tau / span, 0.0, 1.0);
-  return o.approach_clearance_m * (span / o.approach_time_s) * quintic(s);
+  return o.approach_clearance_m * (span / o.approach_time_s) * rest_to_rest(s);
 }
 
 }  // namespace exemplar

@@ -39,6 +39,9 @@ double standoff(const DemoContact& c, double t, double t_end, const PlanOptions&
 // s the landing takes (0 when landing_distance_m is 0).
 double landing_time(const PlanOptions& o);
 
+// 0 -> 1 at rest at both ends with no acceleration there (the quintic 10s^3 - 15s^4 + 6s^5).
+double rest_to_rest(double s);
+
 constexpr double kEndBlend = 0.04;  // s: the landing's speed to rest, at a constant deceleration
 
 }  // namespace exemplar

@@ -4,6 +4,7 @@
 #include "exemplar/robot/arm_ik.hpp"
 #include "exemplar/planner/plan_pipeline.hpp"
 #include "shipped_fixture.hpp"
+#include "standoff.hpp"
 
 #include <gtest/gtest.h>
 
@@ -214,6 +215,94 @@ TEST(PlanPipeline, HandsTakeTheBoxOffItsFarCornerGraduallyBeforeItLifts) {
   EXPECT_GT(tg.forces[moving - 1].normal[c], 0.6 * lift);
   worst_step = std::max(worst_step, lift - tg.forces[moving - 1].normal[c]);  // the box's acceleration starts there
   EXPECT_LT(worst_step, 0.35 * lift) << "N between samples 10 ms apart (the LP alone: a step of 0.73 of it)";
+}
+
+// A plan for box-30x52 from a start posture: that of the plan for the box
+// moved by `wait` (m, world) as the robot's waiting posture.
+struct FromStart {
+  Plan plain, plan;
+  Eigen::VectorXd start;
+};
+FromStart plan_from_start(const Eigen::Vector3d& wait) {
+  PlanOptions opt;
+  opt.preroll_s = 0.8;
+  const Target target = target_file("box-30x52.json");
+  const Scene& scene = test::shipped().scene;
+  Scene waiting = scene;
+  waiting.pivot += wait;
+  waiting.table_height += wait.dot(scene.up);
+  FromStart r;
+  r.start = make_plan(test::shipped().demo, target, test::shipped().robot, waiting, opt).q.row(0).transpose();
+  r.plain = make_plan(test::shipped().demo, target, test::shipped().robot, scene, opt);
+  opt.start_q = r.start;
+  r.plan = make_plan(test::shipped().demo, target, test::shipped().robot, scene, opt);
+  return r;
+}
+
+// The least arm clearance and hand-sphere gap from box-30x52 at rest over rows [0, rows) of q (the
+// box from plan.problem: a copied Plan's target.object still points into the original).
+std::pair<double, double> least_gaps(const Plan& plan, Eigen::Index rows) {
+  const RobotModel& robot = test::shipped().robot;
+  const auto box = test::box_faces(plan.problem.target, target_file("box-30x52.json").object.depth, 0.0, test::shipped().scene);
+  double arms = INFINITY, hands = INFINITY;
+  for (Eigen::Index k = 0; k < rows; ++k) {
+    const Eigen::VectorXd q = plan.q.row(k).transpose();
+    arms = std::min(arms, arm_clearance(robot, q, box, 5));
+    for (const Hand h : {Hand::Right, Hand::Left}) {
+      double d = -INFINITY;
+      for (const Eigen::Vector4d& f : box) d = std::max(d, f.head<3>().dot(robot.hand_center(q, h)) - f[3]);
+      hands = std::min(hands, d - robot.hand_radius());
+    }
+  }
+  return {arms, hands};
+}
+
+TEST(PlanPipeline, AStartPostureLeadsTheJointsInFromWhereTheRobotStands) {
+  // The robot waits where a plan for the box 10 cm higher and 5 cm farther
+  // along starts (as exemplar.run's first posture waits for a box not yet
+  // seen). Given that posture, the plan for the box where it is starts in it,
+  // one lead-in longer; over the lead-in the arms keep the IK's clearance
+  // floor and the hand spheres 2 cm from the box; after it the plan is the
+  // one without a start posture, gains included.
+  const Scene& scene = test::shipped().scene;
+  const FromStart r = plan_from_start(0.05 * scene.plane_x + 0.10 * scene.up);
+  const PlanOptions opt;
+  const Eigen::Index lead = static_cast<Eigen::Index>(std::llround(opt.start_blend_s * opt.rate_hz));
+  EXPECT_NEAR(r.plan.lead_in_s, opt.start_blend_s, 1e-9);
+  EXPECT_NEAR(r.plan.preroll_s, r.plain.preroll_s + opt.start_blend_s, 1e-9);
+  ASSERT_EQ(r.plan.q.rows(), r.plain.q.rows() + lead);
+  EXPECT_LT((r.plan.q.row(0).transpose() - r.start).cwiseAbs().maxCoeff(), 1e-12) << "rad: row 0 is the start posture";
+  EXPECT_GT((r.start - r.plain.q.row(0).transpose()).cwiseAbs().maxCoeff(), 0.1) << "rad: which is not the plain plan's";
+  EXPECT_LT((r.plan.q.bottomRows(r.plain.q.rows()) - r.plain.q).cwiseAbs().maxCoeff(), 1e-12) << "rad";
+  EXPECT_EQ(r.plan.table.kp, r.plain.table.kp);
+  EXPECT_EQ(r.plan.table.kd, r.plain.table.kd);
+  const auto [arms, hands] = least_gaps(r.plan, lead + 1);
+  EXPECT_GE(arms, opt.arm_clearance_floor_m - 1e-9) << "m";
+  EXPECT_GE(hands, 0.02 - 1e-9) << "m";
+  EXPECT_NEAR(std::min(arms, hands), r.plan.lead_in_clearance_m, 1e-9) << "m, as the plan reports it";
+}
+
+TEST(PlanPipeline, ALeadInThatWouldCutTheBoxGoesOverIt) {
+  // Waiting for a box 10 cm farther along and 8 cm higher, the arms start
+  // 5.9 cm clear of the box, but their straight way to the plan's first
+  // posture takes the left forearm 15 mm into it; the lead-in goes through a
+  // posture with the hands higher and stays out of it. (Not by the IK's 5 mm
+  // floor: 2 mm at the least, as the descent to the first posture, itself
+  // 10 mm clear, passes the box's near top edge; the plan reports it.)
+  const Scene& scene = test::shipped().scene;
+  const FromStart r = plan_from_start(0.10 * scene.plane_x + 0.08 * scene.up);
+  const PlanOptions opt;
+  const Eigen::Index lead = static_cast<Eigen::Index>(std::llround(opt.start_blend_s * opt.rate_hz));
+  Plan straight = r.plan;
+  for (Eigen::Index k = 0; k < lead; ++k)
+    straight.q.row(k) = r.start.transpose() + (r.plain.q.row(0) - r.start.transpose()) * rest_to_rest(static_cast<double>(k) / static_cast<double>(lead));
+  ASSERT_GT(least_gaps(straight, 1).first, 0.05) << "m: the start is clear";
+  EXPECT_LT(least_gaps(straight, lead + 1).first, -0.01) << "m: the straight way is not";
+  EXPECT_GT(r.plan.lead_in_lift_m, 0.0);
+  const auto [arms, hands] = least_gaps(r.plan, lead + 1);
+  EXPECT_GT(arms, 0.0) << "m";
+  EXPECT_GE(hands, 0.02 - 1e-9) << "m";
+  EXPECT_NEAR(std::min(arms, hands), r.plan.lead_in_clearance_m, 1e-9) << "m, as the plan reports it";
 }
 
 TEST(PlanPipeline, TooFastForAJointIsSlowedByAUniformTimeScale) {

@@ -36,14 +36,14 @@ SUCCESS_OF_PLANNED_MIN = 1.0  # of the planned runs, the fraction that succeeds 
 # What the library and the fixes give today (issue 12 is not done: its thresholds above are xfail
 # below, with these numbers), as floors this fast-tier campaign must keep, one object under the
 # measured values. Measured on seed 1 with data/strategies (six strategies, the 0.8 s pre-roll, the
-# first posture clear of the whole placement range, the table's edge holding an overhanging box):
-# 15 of 20 planned (refused: joint velocity of every strategy that covers obj-0002, waist_roll torque
-# on obj-0003, IK clearance on obj-0004, and two by every strategy's ground role or torque where
-# vision saw the box); of the 15, 12 succeeded (the 3 failures: the force bound). The session
-# before, with the first posture chosen on two boxes only: 16 planned, 12 of them succeeded.
-PLANNED_FLOOR = 0.70
-SUCCESS_OF_PLANNED_FLOOR = 0.70
-MEASURED = "15/20 planned, 12 of the 15 succeeded (seed 1, data/strategies)"
+# first posture clear of the whole placement range, the table's edge holding an overhanging box, the
+# plan's lead-in from the first posture): 16 of 20 planned (refused: waist_roll torque on obj-0003,
+# IK clearance on obj-0004, two by every strategy's ground role or torque); of the 16, 15 succeeded
+# (the failure: obj-0018 not quite at rest, 0.057 rad/s against 0.05). Before the lead-in: 15
+# planned, 12 of them succeeded (3 over the force bound).
+PLANNED_FLOOR = 0.75
+SUCCESS_OF_PLANNED_FLOOR = 0.85
+MEASURED = "16/20 planned, 15 of the 16 succeeded (seed 1, data/strategies)"
 # The campaign's default DEMO: the strategy library (data/strategies).
 LIBRARY_IN_USE = DEFAULT_DEMO.is_dir() or DEFAULT_DEMO.name == "library.json"
 SHAPE_ONLY = {"ground role", "empty region"}  # refusals of the region stage: by the object's shape and mu_hand alone

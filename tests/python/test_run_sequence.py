@@ -317,8 +317,11 @@ def test_perception_plans_for_the_box_as_seen(tmp_path, capsys):
     planner = FakePlanner()
     assert sequence.exit_status(args, link, planner=planner, judge=FakeJudge()) == 0
     assert link.events[0] == ("start", "first-posture.bin")
-    # every plan of the run gets the run's pre-roll (exemplar.run --preroll-s, 0.8 s by default)
-    assert planner.calls[1] == ("plan_for", ["--preroll-s", "0.8", "--scene", str(pathlib.Path(args.out) / "scene-measured.json")])
+    # every plan of the run gets the run's pre-roll (exemplar.run --preroll-s, 0.8 s by default); the
+    # plan for the box as seen starts where the simulator holds the robot
+    out = pathlib.Path(args.out)
+    assert planner.calls[1] == ("plan_for", ["--preroll-s", "0.8", "--scene", str(out / "scene-measured.json"),
+                                             "--start-posture", str(out / "first-posture.bin")])
     assert (pathlib.Path(args.out) / "scene-measured.json").exists()
     assert "box seen" in capsys.readouterr().err
 

@@ -118,8 +118,9 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
     clearest of the box anywhere in the placement range (range_clearance): the
     expected place's, the box moved towards the robot, and that box lifted
     OTHERS_LIFT_M; each on the expected place's IK branch. The margin covers the
-    placement range (first_posture_margin). The firmware's ARM approach then
-    brings the hands onto the box as seen.
+    placement range (first_posture_margin). The plan for the box as seen then
+    starts in this posture (exemplar-plan --start-posture: its lead-in goes
+    from here to the plan's own first posture clear of the box).
 
     Measured: a 3 cm margin on the whole plan (the old first posture) left the
     push hand 2.4 mm inside box-30x52 placed 4 cm along, 3 cm across, yawed
@@ -321,6 +322,11 @@ def plan_for(args, out: pathlib.Path, plan_args):
     plan = read_plan(plan_bytes)
     duration = plan.sample_count * plan.period_us * 1e-6 - plan.period_us * 1e-6
     log_strategies(summary)
+    if summary.get("lead_in_s"):
+        lift = summary.get("lead_in_lift_m", 0.0)
+        log(f"  lead-in from where the robot stands: {summary['lead_in_s']:g} s, "
+            + (f"over a posture with the hands {lift * 100:.0f} cm higher" if lift else "straight")
+            + f", {summary.get('lead_in_clearance_m', 0.0) * 1000:.0f} mm clear of the box at the least")
     for c in summary["contacts"]:
         log(f"  contact {c['name']}: {c['hand']} hand, edge {c['edge']} u={c['u']:.3f}, "
             f"peak planned force {c['peak_force']:.1f} N")

@@ -121,8 +121,11 @@ def run(args, link: Link, planner=PLANNER, judge=judging.judge) -> int:
             log(f"box seen{link.box_seen_where} {offsets['along'] * 100:+.1f} cm along, "
                 f"{offsets['across'] * 100:+.1f} cm across, yaw {math.degrees(offsets['yaw']):+.1f} deg from where "
                 f"the scene expects it ({offsets['samples']} {link.box_samples_noun}): planning for it")
+            # from where the simulator holds the robot: the plan's lead-in brings the joints to the
+            # plan's first posture for the box as seen, clear of it, and the ARM approach has nothing
+            # left to do
             summary, plan_bytes, plan, duration = planner.plan_for(
-                args, out, plan_args + ["--scene", str(out / "scene-measured.json")])
+                args, out, plan_args + ["--scene", str(out / "scene-measured.json"), "--start-posture", str(first_posture)])
         link.mark("planned")
         log(f"uploading the plan ({len(plan_bytes)} bytes) over {link.name}")
         link.upload(plan_bytes)

@@ -46,6 +46,19 @@ struct PlanOptions {
   // joint-space ARM approach ends 6 cm off it instead of on it. 0: the plan starts with
   // the demonstration (exemplar-plan's default; python -m exemplar.run asks for 0.8 s).
   double preroll_s = 0.0;
+  // Where the robot stands when the plan is loaded (joint vector in the robot's
+  // order; empty: unknown). Given, the plan starts there: its pre-roll is
+  // start_blend_s longer, and over that time the joints go to the plan's own
+  // first posture, straight or over a via posture with the hands higher,
+  // whichever keeps the arms and hands clear of the box (plan_pipeline.cpp
+  // lead_in_joints). The firmware's joint-space ARM approach then has
+  // nothing to do. Measured without it (200 objects, seed 20261218): that
+  // straight joint-space line from the robot's waiting posture to a plan made
+  // for a box placed up to 8 cm off swept the left forearm to 29-47 mm of the
+  // box's face, within its 35 mm radius, and pushed the box before START
+  // (7 of the 22 failed runs).
+  Eigen::VectorXd start_q;
+  double start_blend_s = 1.5;  // two legs of 0.75 s: the first postures differ by up to 1.2 rad a joint (exemplar.run)
   // force/torque ratio uses |tau| >= this * m g ell (dimensionless). It bounds the box servo's
   // authority where the planned hand torque crosses zero (the critical point):
   // at 0.05 a 1 deg error there swung the force scale from 0 to 2 within 20 ms
@@ -167,7 +180,10 @@ struct Plan {
   // from retiming on read it: the plan spans time_scale x the demonstration.
   double time_scale = 1.0;
   std::string time_scale_reason;
-  double preroll_s = 0.0;  // retiming: PlanOptions::preroll_s in whole samples; the demonstrated motion starts then
+  double preroll_s = 0.0;  // retiming: PlanOptions::preroll_s (+ start_blend_s with a start posture) in whole samples; the demonstrated motion starts then
+  double lead_in_s = 0.0;  // of it, the lead-in from PlanOptions::start_q (0 without one)
+  double lead_in_lift_m = 0.0;       // its via posture's hands this much higher than at the plan proper's start (0: straight)
+  double lead_in_clearance_m = 0.0;  // the least of the arms' clearance and the hands' gap from the box over it
 };
 
 // The stages, in make_plan's order. Each throws InputError for bad input and
