@@ -68,10 +68,10 @@ def parser() -> argparse.ArgumentParser:
                          "statuses: no logger reading every packet (for batches of trials; about 0.7 CPU s less a trial)")
     ap.add_argument("--approach-s", type=float, default=2.0,
                     help="s the firmware's ARM approach takes from the simulator's first posture to the plan's "
-                         "(exemplar-fw --approach-s). 2, not the firmware's 1: the first posture stands the hands "
-                         "up to ~18 cm off a box that may sit 8 cm / 10 deg from where it is expected, and a 1 s "
-                         "joint-space sweep from there met the box at up to 225 N (a seeded 20-object campaign: "
-                         "12 of 17 planned runs succeeded with 1 s, 14 with 2 s)")
+                         "(exemplar-fw --approach-s). The plan for the box as seen starts in the first posture "
+                         "(its lead-in, exemplar-plan --start-posture), so the approach only holds it; 2, not the "
+                         "firmware's 1, from before the lead-in, when a 1 s joint-space sweep met boxes at up to "
+                         "225 N. With the lead-in, 0.5 s gave 142 successes of 200 objects (seed 20261218), 2 s 141")
     ap.add_argument("--preroll-s", type=float, default=0.8,
                     help="s of the box at rest at the start of the plan, in which every hand lands on it from 6 cm "
                          "off (exemplar-plan --preroll-s): the ARM approach then ends clear of the box instead of "
