@@ -24,7 +24,7 @@
 #include "exemplar_fw/plan_crc.h"
 #include "fuzz_fw.h"
 
-#define CAP 16384u /* plan buffers (the port's are 128 KiB; the limit is checked the same way) */
+#define CAP 16384u /* plan buffers (the port's are 256 KiB; the limit is checked the same way) */
 
 static uint8_t g_a[CAP], g_b[CAP];
 static uint8_t g_plan[CAP + 64];
