@@ -143,8 +143,8 @@ def test_closed_loop_runs_unprivileged_two_at_once_on_their_own_urls():
             # one run's truth: each step once (step 0 is republished while the simulator waits), none
             # beyond this run's count: no second simulator's stream mixed in
             later = [k for k in truth if k > 0]
-            # (most of them: lcm-logger drops packets under load, 8,189 of 9,220 steps kept in a
-            # make test-all beside a fuzzer; the simulator's own --record truth log keeps them all)
+            # (most of them: under load a log lacks some, 8,189 of 9,220 steps in one of the two in a
+            # make test-all beside a fuzzer at nice 19)
             assert len(later) == len(set(later)) and max(later) <= steps and len(later) > 0.5 * steps
         assert urls[0] != urls[1]
     finally:
