@@ -552,7 +552,6 @@ void plan_stage::arm_motion(const PlanInputs& in, const PlanOptions& opt, Plan& 
     ik_options.w_accel *= s * s * s * s;
   }
   std::vector<Eigen::VectorXd> qs;
-  size_t first = n_lead;  // the first sample of the plan proper
   try {
     // The plan proper (from the lead-in's end): as without a start posture,
     // its first sample the pure posture solution.
@@ -565,8 +564,7 @@ void plan_stage::arm_motion(const PlanInputs& in, const PlanOptions& opt, Plan& 
     } else {
       qs = ArmIk(robot, ik_options).solve(proper);
     }
-    if (n_lead > 0) {
-      first = 0;
+    if (n_lead > 0) {  // (its IK failures only narrow its choice of via postures)
       const std::vector<Eigen::Vector4d> box = box_obstacle(*tg.object, target.object.depth, 0.0, scene);
       const LeadIn lead = lead_in_joints(robot, ik_options, opt.start_q, qs[0], targets[n_lead], box, scene.up, n_lead);
       plan.lead_in_lift_m = lead.lift_m;
@@ -574,8 +572,7 @@ void plan_stage::arm_motion(const PlanInputs& in, const PlanOptions& opt, Plan& 
       qs.insert(qs.begin(), lead.q.begin(), lead.q.end());
     }
   } catch (const IkError& e) {
-    const size_t k = std::min(e.sample + first, n - 1);
-    throw PlanError("ik", std::string(e.what()) + " (" + at_time(tg.t[k]) + (k < n_lead ? ", in the lead-in from the start posture" : "") + ")");
+    throw PlanError("ik", std::string(e.what()) + " (" + at_time(tg.t[std::min(e.sample + n_lead, n - 1)]) + ")");
   }
   const Eigen::Index dof = static_cast<Eigen::Index>(robot.dof());
   plan.q.resize(static_cast<Eigen::Index>(n), dof);
