@@ -219,10 +219,10 @@ Runner add_plan_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 5.0))->capture_default_str();
   cmd->add_option("--start-posture", a->start_posture,
                   "A plan table whose first row is where the robot stands: the plan then starts there, its "
-                  "pre-roll --start-blend-s longer, the hands brought from it to their stand-offs clear of the box "
+                  "pre-roll --start-blend-s longer, the joints brought from it to the plan's own first posture clear of the box "
                   "(python -m exemplar.run passes the simulator's first posture)")
       ->check(CLI::ExistingFile)->type_name("PLAN");
-  cmd->add_option("--start-blend-s", a->options.start_blend_s, "With --start-posture: s the hands take to come from it")
+  cmd->add_option("--start-blend-s", a->options.start_blend_s, "With --start-posture: s the joints take to come from it to the plan's own first posture")
       ->check(CLI::Range(0.2, 5.0))->capture_default_str();
   cmd->add_option("--max-time-scale", a->options.max_time_scale,
                   "Largest uniform slow-down of a plan whose joints would exceed their velocity limits (dimensionless, >= 1)")

@@ -299,10 +299,7 @@ LeadIn lead_in_joints(const RobotModel& robot, const IkOptions& ik, const Eigen:
     if (score > best_score) best_score = score, best = c;
     if (score >= 0) break;
   }
-  if (best.q.empty()) {  // no via could be solved: straight
-    for (size_t k = 0; k < n; ++k) best.q.push_back(start + (q0 - start) * rest_to_rest(static_cast<double>(k) / static_cast<double>(n)));
-  }
-  return best;
+  return best;  // never empty: the straight line (lift 0) needs no IK
 }
 
 // Central differences (second-order one-sided at the ends) along the rows.
@@ -437,7 +434,8 @@ void plan_stage::retiming(const PlanInputs& in, const PlanOptions& opt, Plan& pl
     plan.theta_dot.push_back(slowed ? s.theta_dot / scale : s.theta_dot);
   }
   plan.preroll_s = pre;
-  plan.lead_in_s = opt.start_q.size() ? std::min(pre, opt.start_blend_s) : 0.0;
+  plan.lead_in_samples = opt.start_q.size() ? std::min(n_pre, static_cast<size_t>(std::llround(opt.start_blend_s * opt.rate_hz))) : 0;
+  plan.lead_in_s = static_cast<double>(plan.lead_in_samples) * dt;
   for (size_t c = 0; c < demo.contacts.size(); ++c) {
     const Chosen& ch = *plan.regions.contacts[c].chosen;
     tg.points.push_back(ch.point);
@@ -533,7 +531,7 @@ void plan_stage::arm_motion(const PlanInputs& in, const PlanOptions& opt, Plan& 
   const Eigen::VectorXd home = scene.home_pose(robot.description());
   // The lead-in (PlanOptions::start_q): its first start_blend_s, from the
   // start posture to the plan proper's first sample (lead_in_joints).
-  const size_t n_lead = opt.start_q.size() ? std::min(n - 1, static_cast<size_t>(std::llround(opt.start_blend_s * opt.rate_hz))) : 0;
+  const size_t n_lead = plan.lead_in_samples;
   if (n_lead > 0 && static_cast<size_t>(opt.start_q.size()) != robot.dof())
     throw InputError("start posture", std::to_string(opt.start_q.size()) + " joint values for a robot of " +
                                           std::to_string(robot.dof()) + " joints");
@@ -660,7 +658,7 @@ void plan_stage::table(const PlanInputs& in, const PlanOptions& opt, Plan& plan)
   // Gains from the plan proper's postures: the lead-in's (the arms in free
   // space) halved r_shoulder_pitch's kp on seed 20261218's obj-0008 and -0012,
   // whose pushes then went over the force bound.
-  const Eigen::Index lead_rows = static_cast<Eigen::Index>(std::llround(plan.lead_in_s * opt.rate_hz));
+  const Eigen::Index lead_rows = static_cast<Eigen::Index>(plan.lead_in_samples);
   const std::vector<std::pair<float, float>> gains = joint_gains(robot, plan.q.bottomRows(plan.q.rows() - lead_rows), opt);
   for (size_t i = 0; i < joints.size(); ++i) {
     const JointInfo& j = joints[i];

@@ -181,7 +181,8 @@ struct Plan {
   double time_scale = 1.0;
   std::string time_scale_reason;
   double preroll_s = 0.0;  // retiming: PlanOptions::preroll_s (+ start_blend_s with a start posture) in whole samples; the demonstrated motion starts then
-  double lead_in_s = 0.0;  // of it, the lead-in from PlanOptions::start_q (0 without one)
+  size_t lead_in_samples = 0;  // of it, the lead-in from PlanOptions::start_q (0 without one): retiming decides, IK and gains read
+  double lead_in_s = 0.0;      // the same in s
   double lead_in_lift_m = 0.0;       // its via posture's hands this much higher than at the plan proper's start (0: straight)
   double lead_in_clearance_m = 0.0;  // the least of the arms' clearance and the hands' gap from the box over it
 };
