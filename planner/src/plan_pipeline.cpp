@@ -79,6 +79,18 @@ bool resting_forces(const ForceTrack& tr, const std::vector<bool>& active, const
          std::abs(out.ground_force.x()) <= tr.mu_ground * out.ground_force.y();
 }
 
+// lp becomes w_rest x rest + w_lp x lp (two equilibria under the same load: another one).
+void blend_forces(ForceSolution& lp, const ForceSolution& rest, double w_rest, double w_lp) {
+  for (size_t c = 0; c < lp.hand_force.size(); ++c) {
+    lp.hand_force[c] = w_rest * rest.hand_force[c] + w_lp * lp.hand_force[c];
+    lp.normal[c] = w_rest * rest.normal[c] + w_lp * lp.normal[c];
+    lp.tangential[c] = w_rest * rest.tangential[c] + w_lp * lp.tangential[c];
+  }
+  lp.ground_force = w_rest * rest.ground_force + w_lp * lp.ground_force;
+  lp.hand_torque = w_rest * rest.hand_torque + w_lp * lp.hand_torque;
+  lp.objective = w_rest * rest.objective + w_lp * lp.objective;
+}
+
 void flat_support_ramp(ForceTrack& tr, double gravity) {
   const size_t n = tr.t.size();
   size_t moving = 0;
@@ -93,15 +105,81 @@ void flat_support_ramp(ForceTrack& tr, double gravity) {
     ForceSolution f;  // the flat solution
     if (!resting_forces(tr, tr.active[k], tr.min_normal[k], gravity, f)) continue;
     const double x = (tr.t[k] - tr.t[first]) / span, s = x * x * (3 - 2 * x);
-    ForceSolution& lp = tr.forces[k];
-    for (size_t c = 0; c < tr.points.size(); ++c) {
-      lp.hand_force[c] = (1 - s) * f.hand_force[c] + s * lp.hand_force[c];
-      lp.normal[c] = (1 - s) * f.normal[c] + s * lp.normal[c];
-      lp.tangential[c] = (1 - s) * f.tangential[c] + s * lp.tangential[c];
-    }
-    lp.ground_force = (1 - s) * f.ground_force + s * lp.ground_force;
-    lp.hand_torque = (1 - s) * f.hand_torque + s * lp.hand_torque;
-    lp.objective = (1 - s) * f.objective + s * lp.objective;
+    blend_forces(tr.forces[k], f, 1 - s, s);
+  }
+}
+
+// Once the box has landed (the retimed motion clamped at the tumble angle, the
+// samples to the plan's end) the table holds it along the face it landed on,
+// but the LP's ground is still the pivot alone, so it has the hands hold the
+// box up about the pivot as if it could fall back: all the table's force at
+// the pivot, the box on the verge of tipping back. On the 200-object campaign
+// (seed 90417) press hands kept 30-50 N on landed boxes, which rocked on their
+// new face at 5 Hz (0.09-0.46 rad/s a second after the plan, 5 'at rest'
+// failures). Here the landed samples' hand forces fall from the LP's, along a
+// smoothstep over `ramp_s` from the landing, to the most of them (scaled
+// together, each still at least its least force) that leaves the box standing
+// on that face with half of gravity's torque about either end of it to spare
+// (landed_forces); a sample where no such forces exist (an object that does
+// not stand on that face) keeps the LP's. The press hand slides along the
+// landed box as its force falls, more the faster it falls (obj-0057 of that
+// campaign, 0.5 cm before the landing: 1.5 cm in all unloaded to the least
+// forces over 0.15 s, 1.7 cm to these over 0.15 s, 1.0 cm over 0.4 s, the
+// check's limit), hence PlanOptions::landed_ramp_s.
+bool landed_forces(const ForceTrack& tr, size_t k, double gravity, double x_lo, double x_hi, ForceSolution& out) {
+  const Object& o = *tr.object;
+  const ForceSolution& lp = tr.forces[k];
+  const double W = tr.mass * gravity;
+  const double torque_g = cross2(rotate(o.com - o.pivot(), o.tumble_angle), Vec2(0.0, -W));
+  const double x_com = rotate(o.com - o.pivot(), o.tumble_angle).x();
+  const double lo = 0.5 * (x_lo + x_com), hi = 0.5 * (x_hi + x_com);  // the centre of pressure's range
+  Vec2 hands = Vec2::Zero();
+  double lambda_min = 0.0;
+  for (size_t c = 0; c < tr.points.size(); ++c) {
+    hands += lp.hand_force[c];
+    if (tr.active[k][c] && lp.normal[c] > 0) lambda_min = std::max(lambda_min, tr.min_normal[k][c] / lp.normal[c]);
+  }
+  lambda_min = std::min(lambda_min, 1.0);
+  auto stands = [&](double lambda) {  // the hands' forces times lambda, the table the rest
+    const Vec2 ground = -(Vec2(0.0, -W) + lambda * hands);
+    if (!(ground.y() > 0) || std::abs(ground.x()) > tr.mu_ground * ground.y()) return false;
+    const double x_cop = -(torque_g + lambda * lp.hand_torque) / ground.y();
+    return x_cop >= lo && x_cop <= hi;
+  };
+  double lambda = 1.0;
+  if (!stands(lambda)) {
+    if (!stands(lambda_min)) return false;
+    double ok = lambda_min, bad = 1.0;  // the centre of pressure moves monotonically with lambda
+    for (int i = 0; i < 40; ++i) (stands(0.5 * (ok + bad)) ? ok : bad) = 0.5 * (ok + bad);
+    lambda = ok;
+  }
+  out = lp;
+  for (size_t c = 0; c < tr.points.size(); ++c) {
+    out.hand_force[c] = lambda * lp.hand_force[c];
+    out.normal[c] = lambda * lp.normal[c];
+    out.tangential[c] = lambda * lp.tangential[c];
+  }
+  out.hand_torque = lambda * lp.hand_torque;
+  out.objective = lambda * lp.objective;
+  out.ground_force = -(Vec2(0.0, -W) + lambda * hands);
+  return true;
+}
+
+void landed_support_ramp(ForceTrack& tr, double gravity, double ramp_s) {
+  const Object& o = *tr.object;
+  const size_t n = tr.t.size();
+  size_t land = n;
+  // (within 1e-6 rad: the retimed motion's last sample can fall 1e-11 rad short of the angle)
+  while (land > 1 && tr.theta[land - 1] >= o.tumble_angle - 1e-6) --land;
+  if (land >= n || !(ramp_s > 0)) return;
+  const size_t m = o.vertices.size();
+  const Vec2 face = rotate(o.vertices[(static_cast<size_t>(o.pivot_index) + m - 1) % m] - o.pivot(), o.tumble_angle);
+  if (std::abs(face.y()) > 1e-6 * face.norm()) return;  // that face is not on the table
+  for (size_t k = land; k < n; ++k) {
+    ForceSolution f;
+    if (!landed_forces(tr, k, gravity, std::min(face.x(), 0.0), std::max(face.x(), 0.0), f)) continue;
+    const double x = std::clamp((tr.t[k] - tr.t[land]) / ramp_s, 0.0, 1.0), s = x * x * (3 - 2 * x);
+    blend_forces(tr.forces[k], f, s, 1 - s);
   }
 }
 
@@ -119,7 +197,7 @@ void flat_support_ramp(ForceTrack& tr, double gravity) {
 // LP of max_preload_scale over the same equilibrium and cones), and the track
 // records it (min_normal, preload_scale).
 void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, double preload = 0.0,
-                 double preload_ramp = 0.0) {
+                 double preload_ramp = 0.0, double landed_ramp = 0.0) {
   tr.forces.clear();
   tr.min_normal.clear();
   tr.preload_scale.clear();
@@ -193,6 +271,7 @@ void solve_track(ForceTrack& tr, double mu, double mu_ground, double gravity, do
     tr.forces.push_back(std::move(sol));
   }
   flat_support_ramp(tr, gravity);
+  landed_support_ramp(tr, gravity, landed_ramp);
   // Critical point: the COM angle crosses pi/2.
   const double a = com_angle(*tr.object);
   tr.t_critical = tr.t.back();
@@ -495,7 +574,7 @@ void plan_stage::forces(const PlanInputs& in, const PlanOptions& opt, Plan& plan
     for (size_t k = 1; k + 1 < n; ++k) tg.theta_ddot[k] = (tg.theta_dot[k + 1] - tg.theta_dot[k - 1]) / (2 * dt);
     tg.inertia = planar_inertia(*tg.object, tg.mass);
   }
-  solve_track(tg, opt.mu_factor * mu_hand, mu_ground, g, opt.preload_n, opt.preload_ramp_s);
+  solve_track(tg, opt.mu_factor * mu_hand, mu_ground, g, opt.preload_n, opt.preload_ramp_s, opt.landed_ramp_s);
 }
 
 // 4. Arm motion: each hand's sphere centre on its contact point (plus stand-off).
@@ -729,6 +808,7 @@ PlanOptions slowed_options(PlanOptions o, double scale) {
   o.landing_speed_mps /= scale;  // the landing takes scale times as long, over the same distance
   o.contact_lead_s *= scale;
   o.preload_ramp_s *= scale;
+  o.landed_ramp_s *= scale;
   return o;
 }
 

@@ -217,6 +217,47 @@ TEST(PlanPipeline, HandsTakeTheBoxOffItsFarCornerGraduallyBeforeItLifts) {
   EXPECT_LT(worst_step, 0.35 * lift) << "N between samples 10 ms apart (the LP alone: a step of 0.73 of it)";
 }
 
+TEST(PlanPipeline, HandsLetTheLandedBoxStandOnItsNewFace) {
+  // box-wide lands before the plan ends (Eq 13's retiming reaches the tumble
+  // angle early). From there the table holds it along the face it landed on,
+  // so the press force must fall smoothly from the LP's (which holds the box
+  // up about the pivot alone) to forces that leave the table's centre of
+  // pressure well inside that face; every sample stays in force balance.
+  PlanOptions opt;
+  opt.preroll_s = 0.8;
+  const Target target = target_file("box-wide.json");
+  const Plan plan = make_plan(test::shipped().demo, target, test::shipped().robot, test::shipped().scene, opt);
+  const ForceTrack& tg = plan.target;
+  const Object& o = *tg.object;
+  const size_t n = tg.t.size();
+  size_t land = n;
+  while (land > 1 && tg.theta[land - 1] >= o.tumble_angle - 1e-6) --land;
+  ASSERT_LT(land + static_cast<size_t>(opt.landed_ramp_s * opt.rate_hz), n) << "box-wide lands a ramp before the end";
+  const size_t c = 1;  // the press: on the box to the end
+  ASSERT_TRUE(tg.active[n - 1][c]);
+  const double W = tg.mass * 9.81;
+  const size_t m = o.vertices.size();
+  const Vec2 face = rotate(o.vertices[(static_cast<size_t>(o.pivot_index) + m - 1) % m] - o.pivot(), o.tumble_angle);
+  const double x_com = rotate(o.com - o.pivot(), o.tumble_angle).x();
+  double worst_step = 0;
+  for (size_t k = land; k < n; ++k) {
+    const ForceSolution& s = tg.forces[k];
+    if (k > land) worst_step = std::max(worst_step, std::abs(s.normal[c] - tg.forces[k - 1].normal[c]));
+    EXPECT_GE(s.normal[c], tg.min_normal[k][c] - 1e-9) << "t " << tg.t[k];
+    if (tg.t[k] < tg.t[land] + opt.landed_ramp_s) continue;  // (the LP's share also balances the box's inertia)
+    Eigen::Vector2d sum = s.ground_force + Eigen::Vector2d(0, -W);
+    for (const Vec2& f : s.hand_force) sum += f;
+    EXPECT_LT(sum.norm(), 1e-9) << "t " << tg.t[k];
+  }
+  const ForceSolution& end = tg.forces.back();
+  EXPECT_LT(end.normal[c], 0.7 * tg.forces[land].normal[c]) << "the landed box no longer held up by the press";
+  const double torque = cross2(rotate(o.com - o.pivot(), o.tumble_angle), Eigen::Vector2d(0, -W)) + end.hand_torque;
+  const double x_cop = -torque / end.ground_force.y();
+  EXPECT_LE(x_cop, 0.5 * x_com + 1e-9) << "at least half of gravity's torque about the pivot to spare";
+  EXPECT_GE(x_cop, 0.5 * (face.x() + x_com) - 1e-9);
+  EXPECT_LT(worst_step, 0.1 * tg.forces[land].normal[c]) << "N between samples 10 ms apart";
+}
+
 // A plan for box-30x52 from a start posture: that of the plan for the box
 // moved by `wait` (m, world) as the robot's waiting posture.
 struct FromStart {

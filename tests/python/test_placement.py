@@ -63,44 +63,74 @@ def test_box_clearance_places_the_box_as_the_simulator_does(repo_root):
 
 
 def test_the_first_posture_takes_each_arm_from_the_plan_that_keeps_it_clear(repo_root, tmp_path):
-    """Row 0 of the plan for the expected place, with the push arm (its contact active at t=0) from
-    the plan for the box moved towards that hand, the press arm from whichever of the plans for the
-    expected place, the box nearer the robot, and that box higher leaves it clearest of the box
-    anywhere in the placement range; the waist and the later rows as planned for the expected place."""
+    """Row 0 of the plan for the expected place, with each arm from whichever of the plans for the
+    expected place, the box moved towards the starting (push) hand, the box nearer the robot, and
+    that box higher leaves it clearest of the box anywhere in the placement range; the waist and
+    the later rows as planned for the expected place."""
     args = types.SimpleNamespace(demo=str(repo_root / "data/demonstration.json"),
                                  target=str(repo_root / "data/targets/box-30x52.json"),
                                  scene=str(repo_root / "data/scene.json"))
     path = planning.clear_first_posture(args, tmp_path, [])
     first, nominal = read_plan(path.read_bytes()), read_plan((tmp_path / "nominal.bin").read_bytes())
-    push = read_plan((tmp_path / "first-posture-push.bin").read_bytes())
     names = Robot().actuated
-    right = np.array([n.startswith("r_") for n in names])
-    left = np.array([n.startswith("l_") for n in names])
+    arms = {"right": np.array([n.startswith("r_") for n in names]), "left": np.array([n.startswith("l_") for n in names])}
     q0 = first["q"][0]
-    assert np.allclose(q0[right], push["q"][0][right], atol=1e-3)
-    assert np.allclose(q0[~(right | left)], nominal["q"][0][~(right | left)], atol=1e-3)  # the waist as planned
-    assert np.abs(q0[right] - nominal["q"][0][right]).max() > 0.05  # the push hand stands well off
+    waist = ~(arms["right"] | arms["left"])
+    assert np.allclose(q0[waist], nominal["q"][0][waist], atol=1e-3)  # the waist as planned
     assert np.allclose(first["q"][1:], nominal["q"][1:], atol=1e-3)
-    # the press arm: the clearest of the candidates
     robot = Robot()
     scene = json.loads((repo_root / "data/scene.json").read_text())
     target = json.loads((repo_root / "data/targets/box-30x52.json").read_text())["object"]
     tv, td = np.array(target["vertices"], float), float(target["depth"])
-
-    def clear(q_left):
-        q = nominal["q"][0].astype(float).copy()
-        q[left] = q_left
-        return planning.range_clearance(planning.arm_points(robot, q, "left"), tv, td, scene)
-    cands = {"nominal": nominal["q"][0][left]}
-    for name in ("first-posture-near", "first-posture-raised"):
+    cands = {"nominal": nominal["q"][0]}
+    for name in ("first-posture-push", "first-posture-near", "first-posture-raised"):
         if (tmp_path / f"{name}.bin").exists():
-            cands[name] = read_plan((tmp_path / f"{name}.bin").read_bytes())["q"][0][left]
-    chosen = [k for k, q in cands.items() if np.allclose(q0[left], q, atol=1e-3)]
-    assert chosen, "the press arm comes from one of the candidate plans"
-    best = max(clear(q) for q in cands.values())
-    assert clear(q0[left]) == pytest.approx(best, abs=1e-5)  # (the table stores float32)
-    assert clear(q0[left]) > clear(cands["nominal"])  # box-30x52: the expected place's arm is not the clearest
-    assert clear(q0[left]) > 0
+            cands[name] = read_plan((tmp_path / f"{name}.bin").read_bytes())["q"][0]
+    assert "first-posture-push" in cands
+    for hand, idx in arms.items():
+        def clear(q_arm):
+            q = nominal["q"][0].astype(float).copy()
+            q[idx] = q_arm
+            return planning.range_clearance(planning.arm_points(robot, q, hand), tv, td, scene)
+        chosen = [k for k, q in cands.items() if np.allclose(q0[idx], q[idx], atol=1e-3)]
+        assert chosen, f"the {hand} arm comes from one of the candidate plans"
+        best = max(clear(q[idx]) for q in cands.values())
+        assert clear(q0[idx]) == pytest.approx(best, abs=1e-5)  # (the table stores float32)
+        # box-30x52: neither arm is clearest where the expected place's plan puts it
+        assert clear(q0[idx]) > clear(cands["nominal"][idx]) + 0.01
+        assert clear(q0[idx]) > 0
+
+
+def test_a_refused_plan_for_the_nearer_box_only_narrows_the_first_postures_choice(repo_root, tmp_path, monkeypatch):
+    """The plan for the box nearer the robot is a candidate place for the other arms to wait in,
+    never executed: when the planner refuses it (on seed 90417's campaign, 14 of 200 runs were
+    refused there for a waist torque along that plan), the other arms choose between the expected
+    place's plan and the plan for the expected box lifted OTHERS_LIFT_M, and the run goes on."""
+    real = planning.make_plan
+    asked = []
+
+    def refusing_nearer(demo, target, out, extra=(), name="plan", report=True):
+        asked.append(name)
+        if name == "first-posture-near":
+            raise planning.RunError(2, "no plan: joint torque: waist_roll needs 270.52 N m at t = 2.300 s (limit 150)")
+        return real(demo, target, out, extra, name=name, report=report)
+    monkeypatch.setattr(planning, "make_plan", refusing_nearer)
+    args = types.SimpleNamespace(demo=str(repo_root / "data/demonstration.json"),
+                                 target=str(repo_root / "data/targets/box-30x52.json"),
+                                 scene=str(repo_root / "data/scene.json"))
+    path = planning.clear_first_posture(args, tmp_path, [])
+    assert asked.count("first-posture-near") == 4  # every size tried, each refused
+    first, nominal = read_plan(path.read_bytes()), read_plan((tmp_path / "nominal.bin").read_bytes())
+    raised = read_plan((tmp_path / "first-posture-raised.bin").read_bytes())
+    pushed = read_plan((tmp_path / "first-posture-push.bin").read_bytes())
+    scene = json.loads((repo_root / "data/scene.json").read_text())
+    lifted = json.loads((tmp_path / "scene-first-posture-raised.json").read_text())
+    # straight up from the expected place: nothing of the refused nearer box is left in it
+    assert np.allclose(np.array(lifted["pivot"]) - np.array(scene["pivot"]),
+                       planning.OTHERS_LIFT_M * np.array(scene["up"], float), atol=1e-9)
+    left = np.array([n.startswith("l_") for n in Robot().actuated])
+    assert any(np.allclose(first["q"][0][left], p["q"][0][left], atol=1e-3) for p in (nominal, pushed, raised))
+    assert np.allclose(first["q"][1:], nominal["q"][1:], atol=1e-3)
 
 
 def corner_scenario(path, along, across, yaw_deg):

@@ -109,18 +109,19 @@ def arm_joints(hand: str, names) -> list[int]:
 
 def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None = None) -> pathlib.Path:
     """A plan whose first posture the simulated robot starts in before the box
-    is seen: row 0 of the plan for the expected place, with the arms of the
-    contacts active at the start taken from the plan for a box `margin` nearer
-    those hands (along their faces' outward normals), so those hands stand
-    that far off the expected box and a box up to that much nearer does not
-    start inside a hand. Each other arm (its hand at the approach stand-off
-    above or beside the box) comes from whichever of three plans leaves it
-    clearest of the box anywhere in the placement range (range_clearance): the
-    expected place's, the box moved towards the robot, and that box lifted
-    OTHERS_LIFT_M; each on the expected place's IK branch. The margin covers the
-    placement range (first_posture_margin). The plan for the box as seen then
-    starts in this posture (exemplar-plan --start-posture: its lead-in goes
-    from here to the plan's own first posture clear of the box).
+    is seen: row 0 of the plan for the expected place, with each arm taken from
+    whichever of four plans leaves it clearest of the box anywhere in the
+    placement range (range_clearance), on the expected place's IK branch: the
+    expected place's; a box `margin` nearer the hands of the contacts active
+    at the start (along their faces' outward normals), so that those hands
+    stand that far off and a box up to that much nearer does not start inside
+    them (the margin covers the placement range: first_posture_margin); the
+    box moved towards the robot, for the arms whose hands stand off above or
+    beside the box; and that box lifted OTHERS_LIFT_M. Those plans are only
+    places to wait in: one the planner refuses (or takes only part of the move
+    for) only narrows the choice. The plan for the box as seen then starts in
+    this posture (exemplar-plan --start-posture: its lead-in goes from here to
+    the plan's own first posture clear of the box).
 
     Measured: a 3 cm margin on the whole plan (the old first posture) left the
     push hand 2.4 mm inside box-30x52 placed 4 cm along, 3 cm across, yawed
@@ -189,20 +190,17 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
             return float(np.max(np.abs(plan["q"][0][idx] - nominal["q"][0][idx]))) <= MAX_ARM_CHANGE_RAD
         return ok
 
-    # The starting contacts' arms: for the box moved towards their hands; the
-    # others (their hands at the approach stand-off above or beside the box):
-    # for the box moved towards the robot (against the tumble axis) by the
-    # range across plus what the yaw swings its far end, so that their forearms
-    # are clear of a nearer box (measured: planned for the expected place, the
-    # press hand's forearm started 8.7 mm inside box-30x52 placed 3 cm nearer
-    # and yawed 6 deg, and shoved it through the approach).
+    # The starting contacts' arms wait where a plan for the box moved towards their hands puts them.
     names = Robot().actuated  # the plan's joint order (the planner's default robot, as exemplar.run plans with)
     size = float(np.max(np.linalg.norm(vertices[:, None, :] - vertices[None, :, :], axis=2)))
     across = PLACEMENT_ACROSS_M + size * math.sin(PLACEMENT_YAW_RAD) + FIRST_POSTURE_GAP_M
     hands = sorted({c["hand"] for c in moved})
     others = sorted({c["hand"] for c in summary["contacts"]} - set(hands))
     along = np.sign(push[0]) * np.array(scene["plane_x"], float)
-    pushed, m_push = plan_moved(along, PUSH_MARGIN_FACTOR * margin, "first-posture-push", same_branch(hands))
+    try:
+        pushed, m_push = plan_moved(along, PUSH_MARGIN_FACTOR * margin, "first-posture-push", same_branch(hands))
+    except RunError:  # a candidate place to wait, as the nearer and raised boxes' below
+        pushed, m_push = nominal, 0.0
     # The waist stays as planned for the expected place (taking it from the
     # plan for the pushed box swung the press arm 40-60 mm into the hexagon),
     # and so the push arm's joints from that plan, on this waist, leave the push
@@ -211,45 +209,64 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
     # 10 deg): the push plan is made for PUSH_MARGIN_FACTOR times the margin.
     # (Moving the nearer box as far along as the pushed one put the press
     # forearm back into the box: 36 mm on box-30x52, 81 mm on the hexagon.)
-    groups = [(hands, pushed)]
-    near_note = ""
-    if others:
-        axis, up = np.array(scene["axis"], float), np.array(scene["up"], float)
-        nearer, m_near = plan_moved(axis, across, "first-posture-near", same_branch(others))
-        # and for that nearer box lifted OTHERS_LIFT_M, so that a hand standing off above its top
-        # face, and the forearm that reaches it over the near edge, are that much higher
-        lift = axis * m_near + up * OTHERS_LIFT_M
-        try:
-            raised, m_raised = plan_moved(lift / np.linalg.norm(lift), float(np.linalg.norm(lift)),
-                                          "first-posture-raised", same_branch(others))
-        except RunError:  # only a place to wait in: no plan for it leaves the expected place's arm
-            raised, m_raised = nominal, 0.0
-        rise = m_raised / float(np.linalg.norm(lift))  # of the lift, what the robot took on the nominal branch
-        # Each of those arms from whichever plan leaves it clearest of the box anywhere in the
-        # placement range (range_clearance). Measured on the 200-object campaign, seed 1218: chosen
-        # by the clearance of the expected box and of the box m_near nearer only, the left forearm
-        # started 6-26 mm inside boxes placed 3-6 cm nearer (8 of the 28 failed runs).
-        robot = Robot()
-        target = json.loads(pathlib.Path(args.target).read_text())["object"]
-        tv, td = np.array(target["vertices"], float), float(target["depth"])
-        candidates = [("the expected place", nominal), (f"it {m_near * 100:.1f} cm nearer the robot", nearer),
-                      (f"it {rise * m_near * 100:.1f} cm nearer and {rise * OTHERS_LIFT_M * 100:.1f} cm higher", raised)]
-        for h in others:
-            idx = arm_joints(h, names)
+    # The other arms (their hands at the approach stand-off above or beside the box) also wait
+    # where a plan for the box moved towards the robot (against the tumble axis) by the range
+    # across plus what the yaw swings its far end puts them, so that their forearms are clear of a
+    # nearer box (measured: planned for the expected place, the press hand's forearm started 8.7 mm
+    # inside box-30x52 placed 3 cm nearer and yawed 6 deg, and shoved it through the approach).
+    axis, up = np.array(scene["axis"], float), np.array(scene["up"], float)
+    try:
+        nearer, m_near = plan_moved(axis, across, "first-posture-near", same_branch(others or hands))
+    except RunError:  # as for the raised box below: a candidate place to wait, not the plan.
+        # Measured on seed 90417's campaign: the run was refused here for 14 of the 200 objects
+        # (waist torque or IK clearance along a plan for the nearer box that nobody executes).
+        nearer, m_near = nominal, 0.0
+    # and for that nearer box lifted OTHERS_LIFT_M, so that a hand standing off above its top
+    # face, and the forearm that reaches it over the near edge, are that much higher
+    lift = axis * m_near + up * OTHERS_LIFT_M
+    try:
+        raised, m_raised = plan_moved(lift / np.linalg.norm(lift), float(np.linalg.norm(lift)),
+                                      "first-posture-raised", same_branch(others or hands))
+    except RunError:  # only a place to wait in: no plan for it leaves the expected place's arm
+        raised, m_raised = nominal, 0.0
+    rise = m_raised / float(np.linalg.norm(lift))  # of the lift, what the robot took on the nominal branch
+    # Each arm from whichever of these plans leaves it clearest of the box anywhere in the
+    # placement range (range_clearance), the arms of the starting contacts too. Measured on the
+    # 200-object campaign, seed 1218: the other arms chosen by the clearance of the expected box
+    # and of the box m_near nearer only, the left forearm started 6-26 mm inside boxes placed 3-6 cm
+    # nearer (8 of the 28 failed runs); seed 90417: the push arm always from the plan for the pushed
+    # box, where that plan could take only half the margin, its hand started inside boxes placed
+    # 5-7 cm towards it in 3 runs (a 165 N shove in the simulator's first millisecond), where the
+    # expected place's plan (its push hand farther off at the start) would have left it clearer.
+    robot = Robot()
+    target = json.loads(pathlib.Path(args.target).read_text())["object"]
+    tv, td = np.array(target["vertices"], float), float(target["depth"])
+    candidates = [("the expected place", nominal)]
+    if m_push > 0:
+        candidates.append((f"it {m_push * 100:.1f} cm towards the starting hand{'s' if len(hands) > 1 else ''}",
+                           pushed))
+    if m_near > 0:
+        candidates.append((f"it {m_near * 100:.1f} cm nearer the robot", nearer))
+    if m_raised > 0:
+        candidates.append((f"it {rise * m_near * 100:.1f} cm nearer and {rise * OTHERS_LIFT_M * 100:.1f} cm higher",
+                           raised))
+    groups, notes = [], []
+    for h in hands + others:
+        idx = arm_joints(h, names)
 
-            def clear(source):
-                q = nominal["q"][0].astype(float).copy()
-                q[idx] = source["q"][0][idx]
-                return range_clearance(arm_points(robot, q, h), tv, td, scene)
-            # another IK branch (measured: l_shoulder_roll 3.1 rad away) would make the ARM
-            # approach swing the arm round at the velocity limit (a velocity_limit fault)
-            ok = [(clear(p), -i, what, p) for i, (what, p) in enumerate(candidates)
-                  if float(np.max(np.abs(p["q"][0][idx] - nominal["q"][0][idx]))) <= MAX_ARM_CHANGE_RAD]
-            c, _, what, pick = max(ok, key=lambda o: o[:2])
-            log(f"  first posture: the {h} arm's clearance of the placement range, by plan: "
-                + ", ".join(f"{w} {x * 1000:.0f} mm" for x, _, w, _ in ok))
-            groups.append(([h], pick))
-            near_note += f"; the {h} arm as planned for {what} ({c * 1000:.0f} mm clear of the placement range)"
+        def clear(source):
+            q = nominal["q"][0].astype(float).copy()
+            q[idx] = source["q"][0][idx]
+            return range_clearance(arm_points(robot, q, h), tv, td, scene)
+        # another IK branch (measured: l_shoulder_roll 3.1 rad away) would make the arm swing
+        # round at the velocity limit on its way to the plan's first posture
+        ok = [(clear(p), -i, what, p) for i, (what, p) in enumerate(candidates)
+              if float(np.max(np.abs(p["q"][0][idx] - nominal["q"][0][idx]))) <= MAX_ARM_CHANGE_RAD]
+        c, _, what, pick = max(ok, key=lambda o: o[:2])
+        log(f"  first posture: the {h} arm's clearance of the placement range, by plan: "
+            + ", ".join(f"{w} {x * 1000:.0f} mm" for x, _, w, _ in ok))
+        groups.append(([h], pick))
+        notes.append(f"the {h} arm as planned for {what} ({c * 1000:.0f} mm clear of the placement range)")
     qcols = [c for c in range(len(nominal.kinds)) if nominal.kinds[c] == 1]  # kind 1: q, index = joint
     for group, source in groups:
         for h in group:
@@ -259,8 +276,7 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
                 col[0] = float(source.samples[0, c])
                 nominal.set_channel(c, col)
     path.write_bytes(write_plan(nominal))
-    log(f"  first posture: the {', '.join(hands)} hand{'s' if len(hands) > 1 else ''} of the starting contacts "
-        f"{m_push * 100:.1f} cm off the expected box" + near_note)
+    log("  first posture: " + "; ".join(notes))
     return path
 
 

@@ -88,6 +88,7 @@ struct PlanOptions {
   // left it after the critical point; 10 N keeps both on (all 7 shipped targets).
   double preload_n = 10.0;
   double preload_ramp_s = 0.15;  // the preload rises over this from a contact's activation
+  double landed_ramp_s = 0.4;    // once the box has landed, its hands' forces fall over this to what leaves it standing
   // The plan's forces also accelerate the box along the retimed motion (its
   // inertia about the pivot), not only hold it (the paper's quasistatic
   // Sec 3.4). Measured in closed loop on box-30x52: quasistatic forces leave the
