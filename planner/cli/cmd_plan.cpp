@@ -217,6 +217,10 @@ Runner add_plan_command(CLI::App& app) {
                   "s of the box at rest before the demonstrated motion, in which every hand lands on it from its "
                   "stand-off (python -m exemplar.run asks for 0.8)")
       ->check(CLI::Range(0.0, 5.0))->capture_default_str();
+  cmd->add_option("--postroll-s", a->options.postroll_s,
+                  "s of the box at rest where it landed after the demonstrated motion, in which the hands still on it "
+                  "let go of holding it up")
+      ->check(CLI::Range(0.0, 5.0))->capture_default_str();
   cmd->add_option("--start-posture", a->start_posture,
                   "A plan table whose first row is where the robot stands: the plan then starts there, its "
                   "pre-roll --start-blend-s longer, the joints brought from it to the plan's own first posture clear of the box "

@@ -50,6 +50,10 @@ bool rests_flat(const ForceTrack& tr, size_t k) {
   return tr.theta[k] == 0.0 && (tr.theta_ddot.empty() || (tr.theta_dot[k] == 0.0 && tr.theta_ddot[k] == 0.0));
 }
 
+// Sample k has the box landed: at its tumble angle (within 1e-6 rad: the
+// retimed motion's last sample can fall 1e-11 rad short of it).
+bool landed(const ForceTrack& tr, size_t k) { return tr.theta[k] >= tr.object->tumble_angle - 1e-6; }
+
 // The forces on a box resting flat: each active hand presses `least[c]` along
 // its normal, the table carries the rest. Returns false (and leaves `out`
 // partly filled) where the table's resultant would leave the bottom face or
@@ -169,8 +173,7 @@ void landed_support_ramp(ForceTrack& tr, double gravity, double ramp_s) {
   const Object& o = *tr.object;
   const size_t n = tr.t.size();
   size_t land = n;
-  // (within 1e-6 rad: the retimed motion's last sample can fall 1e-11 rad short of the angle)
-  while (land > 1 && tr.theta[land - 1] >= o.tumble_angle - 1e-6) --land;
+  while (land > 1 && landed(tr, land - 1)) --land;
   if (land >= n || !(ramp_s > 0)) return;
   const size_t m = o.vertices.size();
   const Vec2 face = rotate(o.vertices[(static_cast<size_t>(o.pivot_index) + m - 1) % m] - o.pivot(), o.tumble_angle);
@@ -512,6 +515,15 @@ void plan_stage::retiming(const PlanInputs& in, const PlanOptions& opt, Plan& pl
     tg.theta.push_back(std::clamp(s.theta, 0.0, target.object.shape.tumble_angle));
     plan.theta_dot.push_back(slowed ? s.theta_dot / scale : s.theta_dot);
   }
+  // The post-roll: the box at rest where the motion left it (landed).
+  const size_t n_post = static_cast<size_t>(std::llround(opt.postroll_s * opt.rate_hz));
+  const double t_motion_end = tg.t.back(), theta_end = tg.theta.back();
+  for (size_t k = 1; k <= n_post; ++k) {
+    tg.t.push_back(t_motion_end + static_cast<double>(k) * dt);
+    tg.theta.push_back(theta_end);
+    plan.theta_dot.push_back(0.0);
+  }
+  plan.postroll_s = static_cast<double>(n_post) * dt;
   plan.preroll_s = pre;
   plan.lead_in_samples = opt.start_q.size() ? std::min(n_pre, static_cast<size_t>(std::llround(opt.start_blend_s * opt.rate_hz))) : 0;
   plan.lead_in_s = static_cast<double>(plan.lead_in_samples) * dt;
@@ -526,11 +538,13 @@ void plan_stage::retiming(const PlanInputs& in, const PlanOptions& opt, Plan& pl
   // pressing its preload when the demonstration says it touches. Measured in
   // closed loop: with the windows as demonstrated, the press hand met the box
   // 50-60 ms late (a 'left surface' failure on box-wide) and hit it at 55 N.
+  // A window open at the motion's end stays open through the post-roll.
   plan.windows = demo.contacts;
   for (DemoContact& c : plan.windows) {
     if (slowed) c.t_on = t0 + scale * (c.t_on - t0), c.t_off = t0 + scale * (c.t_off - t0);
     c.t_on = std::max(demo.t.front(), c.t_on + pre - opt.contact_lead_s);
     c.t_off += pre;
+    if (c.t_off >= t_motion_end - 0.5 * dt) c.t_off = tg.t.back();
   }
   for (double t : tg.t) {
     std::vector<bool> a;
@@ -572,6 +586,12 @@ void plan_stage::forces(const PlanInputs& in, const PlanOptions& opt, Plan& plan
     tg.theta_dot = plan.theta_dot;
     tg.theta_ddot.assign(n, 0.0);
     for (size_t k = 1; k + 1 < n; ++k) tg.theta_ddot[k] = (tg.theta_dot[k + 1] - tg.theta_dot[k - 1]) / (2 * dt);
+    // Landed (at the tumble angle: the post-roll, or the retimed motion clamped
+    // there) the table has stopped the box: the demonstration's landing rate
+    // (0.088 rad/s onto box-30x52) is the table's impact to take, not a
+    // deceleration for the hands (it put a 7 N step into the press force).
+    for (size_t k = 0; k < n; ++k)
+      if (landed(tg, k)) tg.theta_dot[k] = tg.theta_ddot[k] = 0.0;
     tg.inertia = planar_inertia(*tg.object, tg.mass);
   }
   solve_track(tg, opt.mu_factor * mu_hand, mu_ground, g, opt.preload_n, opt.preload_ramp_s, opt.landed_ramp_s);

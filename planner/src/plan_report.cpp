@@ -173,8 +173,9 @@ Json plan_summary_json(const Plan& plan, const RobotModel& robot) {
           {"ground_beta", beta_json(plan.regions.ground_beta)},
           {"psi", plan.retiming.psi},
           {"phi", plan.retiming.phi},
-          {"duration", plan.preroll_s + plan.retiming.duration * plan.time_scale},  // s, the plan's length
+          {"duration", plan.preroll_s + plan.retiming.duration * plan.time_scale + plan.postroll_s},  // s, the plan's length
           {"preroll_s", plan.preroll_s},  // s of the box at rest before the (slowed) demonstrated motion
+          {"postroll_s", plan.postroll_s},  // s of the box at rest where it landed, after it
           {"lead_in_s", plan.lead_in_s},  // s of it in which the joints come from the start posture (--start-posture)
           {"lead_in_lift_m", plan.lead_in_lift_m},  // its via posture's hands this much higher (0: straight)
           {"lead_in_clearance_m", plan.lead_in_clearance_m},  // the arms' and hands' least gap from the box over it

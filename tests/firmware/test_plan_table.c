@@ -58,11 +58,11 @@ static void test_real_plan_is_accepted(void **state)
     assert_int_equal(fw_plan_parse(&p, tu_plan, tu_plan_len, &r, NULL), FW_PLAN_OK);
     assert_int_equal(p.joint_count, 17);
     assert_int_equal(p.channel_count, 81);
-    assert_int_equal(p.sample_count, 301);
+    assert_int_equal(p.sample_count, 351); /* 3 s of demonstration and the 0.5 s post-roll at 100 Hz */
     assert_int_equal(p.period_us, 10000);
     assert_int_equal(p.crc, fw_rd_u32(tu_plan + tu_plan_len - 4));
     assert_true(p.box_kp > 0.0f && p.box_kd > 0.0f);
-    assert_int_equal(fw_plan_duration_ns(&p), 3000000000LL);
+    assert_int_equal(fw_plan_duration_ns(&p), 3500000000LL);
     /* the real plan is for the humanoid, not for another robot */
     assert_int_equal(parse(tu_plan, tu_plan_len, r.identity ^ 1u, 17), FW_PLAN_ROBOT_MISMATCH);
     assert_int_equal(parse(tu_plan, tu_plan_len, r.identity, 16), FW_PLAN_BAD_JOINT_COUNT);

@@ -217,15 +217,58 @@ TEST(PlanPipeline, HandsTakeTheBoxOffItsFarCornerGraduallyBeforeItLifts) {
   EXPECT_LT(worst_step, 0.35 * lift) << "N between samples 10 ms apart (the LP alone: a step of 0.73 of it)";
 }
 
+TEST(PlanPipeline, APostRollHoldsTheLandedBoxAfterTheMotion) {
+  // postroll_s after the demonstrated motion: the box at rest where it landed,
+  // the windows open at the motion's end open to the plan's end, the joints
+  // at rest; 0 gives the plan as demonstrated.
+  PlanOptions opt, none;
+  none.postroll_s = 0.0;
+  const Target target = target_file("box-30x52.json");
+  const Plan plan = make_plan(test::shipped().demo, target, test::shipped().robot, test::shipped().scene, opt);
+  const Plan bare = make_plan(test::shipped().demo, target, test::shipped().robot, test::shipped().scene, none);
+  const size_t post = static_cast<size_t>(std::llround(opt.postroll_s * opt.rate_hz));
+  ASSERT_GT(post, 0u);
+  ASSERT_EQ(plan.target.t.size(), bare.target.t.size() + post);
+  EXPECT_NEAR(plan.postroll_s, opt.postroll_s, 1e-12);
+  EXPECT_EQ(bare.postroll_s, 0.0);
+  const size_t n = plan.target.t.size(), motion_end = n - post - 1;
+  for (size_t k = motion_end; k < n; ++k) {
+    EXPECT_EQ(plan.target.theta[k], plan.target.theta[motion_end]) << "t " << plan.target.t[k];
+    EXPECT_EQ(plan.target.active[k], plan.target.active[motion_end]) << "t " << plan.target.t[k];
+  }
+  EXPECT_NEAR(plan.target.theta.back(), target.object.shape.tumble_angle, 1e-9);
+  for (size_t c = 0; c < plan.windows.size(); ++c) {
+    if (bare.windows[c].t_off >= bare.target.t.back() - 1e-9)
+      EXPECT_EQ(plan.windows[c].t_off, plan.target.t.back()) << "contact " << c;
+    else
+      EXPECT_EQ(plan.windows[c].t_off, bare.windows[c].t_off) << "contact " << c;
+  }
+  // no joint moves in it faster than at the motion's end, and they slow down
+  // (the retreated push arm's wrist still eases back to its posture: 0.35 rad/s at the motion's end)
+  const Eigen::Index e = static_cast<Eigen::Index>(motion_end), p = static_cast<Eigen::Index>(post);
+  const double at_end = plan.qd.row(e).cwiseAbs().maxCoeff();
+  EXPECT_LE(plan.qd.bottomRows(p).cwiseAbs().maxCoeff(), at_end + 1e-9);
+  EXPECT_LT(plan.qd.row(static_cast<Eigen::Index>(n) - 1).cwiseAbs().maxCoeff(), 0.7 * at_end);
+  // until the landing, the same forces as without it
+  size_t land = 0;
+  while (plan.target.theta[land] < target.object.shape.tumble_angle - 1e-6) ++land;
+  for (size_t k = 0; k + 1 < land; ++k)
+    for (size_t c = 0; c < plan.target.points.size(); ++c)
+      EXPECT_NEAR(plan.target.forces[k].normal[c], bare.target.forces[k].normal[c], 1e-6) << "t " << plan.target.t[k];
+}
+
 TEST(PlanPipeline, HandsLetTheLandedBoxStandOnItsNewFace) {
-  // box-wide lands before the plan ends (Eq 13's retiming reaches the tumble
-  // angle early). From there the table holds it along the face it landed on,
-  // so the press force must fall smoothly from the LP's (which holds the box
-  // up about the pivot alone) to forces that leave the table's centre of
-  // pressure well inside that face; every sample stays in force balance.
+  // Once the box has landed (box-30x52 as the demonstrated motion ends, then
+  // the post-roll; box-wide earlier, as Eq 13's retiming reaches the tumble
+  // angle early) the table holds it along the face it landed on, so the press
+  // force must fall smoothly from the LP's (which holds the box up about the
+  // pivot alone) to forces that leave the table's centre of pressure well
+  // inside that face; every sample stays in force balance.
+  for (const char* name : {"box-30x52.json", "box-wide.json"}) {
+  SCOPED_TRACE(name);
   PlanOptions opt;
   opt.preroll_s = 0.8;
-  const Target target = target_file("box-wide.json");
+  const Target target = target_file(name);
   const Plan plan = make_plan(test::shipped().demo, target, test::shipped().robot, test::shipped().scene, opt);
   const ForceTrack& tg = plan.target;
   const Object& o = *tg.object;
@@ -256,6 +299,7 @@ TEST(PlanPipeline, HandsLetTheLandedBoxStandOnItsNewFace) {
   EXPECT_LE(x_cop, 0.5 * x_com + 1e-9) << "at least half of gravity's torque about the pivot to spare";
   EXPECT_GE(x_cop, 0.5 * (face.x() + x_com) - 1e-9);
   EXPECT_LT(worst_step, 0.1 * tg.forces[land].normal[c]) << "N between samples 10 ms apart";
+  }
 }
 
 // A plan for box-30x52 from a start posture: that of the plan for the box
@@ -360,7 +404,7 @@ TEST(PlanPipeline, TooFastForAJointIsSlowedByAUniformTimeScale) {
   EXPECT_NE(plan.time_scale_reason.find("l_shoulder_yaw"), std::string::npos) << plan.time_scale_reason;
   // The whole plan is slower: its length, its critical point, its contact windows.
   const double T = test::shipped().demo.t.back() - test::shipped().demo.t.front();
-  EXPECT_NEAR(plan.target.t.back() - plan.target.t.front(), plan.time_scale * T, 0.01);
+  EXPECT_NEAR(plan.target.t.back() - plan.target.t.front(), plan.time_scale * T + plan.postroll_s, 0.01);  // (the post-roll is a rest, not slowed)
   EXPECT_NEAR(plan.target.t_critical, plan.time_scale * plan.example.t_critical, 0.011);
   EXPECT_NEAR(plan.windows[0].t_off, plan.time_scale * test::shipped().demo.contacts[0].t_off, 1e-9);
   for (size_t j = 0; j < test::shipped().robot.dof(); ++j)

@@ -36,14 +36,16 @@ SUCCESS_OF_PLANNED_MIN = 1.0  # of the planned runs, the fraction that succeeds 
 # What the library and the fixes give today (issue 12 is not done: its thresholds above are xfail
 # below, with these numbers), as floors this fast-tier campaign must keep, one object under the
 # measured values. Measured on seed 1 with data/strategies (six strategies, the 0.8 s pre-roll, the
-# first posture clear of the whole placement range, the table's edge holding an overhanging box, the
-# plan's lead-in from the first posture): 16 of 20 planned (refused: waist_roll torque on obj-0003,
-# IK clearance on obj-0004, two by every strategy's ground role or torque); of the 16, 15 succeeded
-# (the failure: obj-0018 not quite at rest, 0.057 rad/s against 0.05). Before the lead-in: 15
-# planned, 12 of them succeeded (3 over the force bound).
-PLANNED_FLOOR = 0.75
-SUCCESS_OF_PLANNED_FLOOR = 0.85
-MEASURED = "16/20 planned, 15 of the 16 succeeded (seed 1, data/strategies)"
+# first posture clear of the whole placement range, chosen per arm among plans that only say where
+# to wait, the table's edge holding an overhanging box, the plan's lead-in from the first posture,
+# the landed box let go in a 0.5 s post-roll): 17 of 20 planned (refused: IK clearance on obj-0004,
+# two by every strategy's ground role or torque); of the 17, 16 succeeded (the failure: obj-0019's
+# hand slip). Before the post-roll and the first posture's per-arm choice: 16 planned (obj-0003
+# refused on a plan for its nearer box), 15 succeeded (obj-0018 not quite at rest, 0.057 rad/s
+# against 0.05); before the lead-in: 15 planned, 12 of them succeeded (3 over the force bound).
+PLANNED_FLOOR = 0.80
+SUCCESS_OF_PLANNED_FLOOR = 0.88
+MEASURED = "17/20 planned, 16 of the 17 succeeded (seed 1, data/strategies)"
 # The campaign's default DEMO: the strategy library (data/strategies).
 LIBRARY_IN_USE = DEFAULT_DEMO.is_dir() or DEFAULT_DEMO.name == "library.json"
 SHAPE_ONLY = {"ground role", "empty region"}  # refusals of the region stage: by the object's shape and mu_hand alone

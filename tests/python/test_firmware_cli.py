@@ -72,7 +72,7 @@ def test_plan_at_start_loads_and_runs_until_sigterm(fw, plan):
     p.send_signal(signal.SIGTERM)
     _, err = p.communicate(timeout=5)
     assert p.returncode == 0, err
-    assert "loaded: 301 samples at 10000 us" in err
+    assert "loaded: 351 samples at 10000 us" in err  # 3 s of demonstration and the 0.5 s post-roll
     assert "timer at 1000 Hz" in err
     cycles = int(err.split("stopped after ")[1].split()[0])
     assert 150 < cycles < 600, err  # about 300 cycles of 1 ms

@@ -237,13 +237,13 @@ def test_lockstep_torques_match_the_reference_controller(ns, plan, plan_file):
         elif phase == "armed" and k == k_arm + round(approach * 1000) + RAMP_NS // 1_000_000 + 10:
             assert link.command("start").state == State.RUNNING
             phase, k_run = "running", k
-        elif phase == "running" and k == k_run + 3000 + 40:
+        elif phase == "running" and k == k_run + ref.duration // 1_000_000 + 40:
             break
     assert worst < 5e-4
     print(f'worst torque error {worst:.3g} N m over {k} steps; force scale range', min(v[0] for v in scales.values()), max(v[0] for v in scales.values()))
     link.pump(0.05)
     assert link.status.state == State.DONE  # DONE
-    assert abs(link.status.plan_time - 3.0) < 1e-6
+    assert abs(link.status.plan_time - ref.duration * 1e-9) < 1e-6
     assert link.status.fault_bits == 0 and link.status.rx_errors == 0
     assert link.status.timing == 2  # lockstep
     seqs = [c.sequence for c in peer.commands]

@@ -63,10 +63,12 @@ def test_box_clearance_places_the_box_as_the_simulator_does(repo_root):
 
 
 def test_the_first_posture_takes_each_arm_from_the_plan_that_keeps_it_clear(repo_root, tmp_path):
-    """Row 0 of the plan for the expected place, with each arm from whichever of the plans for the
-    expected place, the box moved towards the starting (push) hand, the box nearer the robot, and
-    that box higher leaves it clearest of the box anywhere in the placement range; the waist and
-    the later rows as planned for the expected place."""
+    """Row 0 of the plan for the expected place, with the push arm (its contact active at t=0) from
+    whichever of the plans for the expected place, the box moved towards that hand, and the box
+    lifted, the press arm
+    from whichever of the plans for the expected place, the box nearer the robot, and that box higher
+    leaves it clearest of the box anywhere in the placement range; the waist and the later rows as
+    planned for the expected place."""
     args = types.SimpleNamespace(demo=str(repo_root / "data/demonstration.json"),
                                  target=str(repo_root / "data/targets/box-30x52.json"),
                                  scene=str(repo_root / "data/scene.json"))
@@ -82,12 +84,15 @@ def test_the_first_posture_takes_each_arm_from_the_plan_that_keeps_it_clear(repo
     scene = json.loads((repo_root / "data/scene.json").read_text())
     target = json.loads((repo_root / "data/targets/box-30x52.json").read_text())["object"]
     tv, td = np.array(target["vertices"], float), float(target["depth"])
-    cands = {"nominal": nominal["q"][0]}
-    for name in ("first-posture-push", "first-posture-near", "first-posture-raised"):
+    plans = {"nominal": nominal["q"][0]}
+    for name in ("first-posture-push", "first-posture-lifted", "first-posture-near", "first-posture-raised"):
         if (tmp_path / f"{name}.bin").exists():
-            cands[name] = read_plan((tmp_path / f"{name}.bin").read_bytes())["q"][0]
-    assert "first-posture-push" in cands
+            plans[name] = read_plan((tmp_path / f"{name}.bin").read_bytes())["q"][0]
+    own = {"right": ("nominal", "first-posture-push", "first-posture-lifted"),
+           "left": ("nominal", "first-posture-near", "first-posture-raised")}
     for hand, idx in arms.items():
+        cands = {k: plans[k] for k in own[hand] if k in plans}
+        assert len(cands) > 1, f"box-30x52: the {hand} arm has plans to choose from"
         def clear(q_arm):
             q = nominal["q"][0].astype(float).copy()
             q[idx] = q_arm
@@ -122,14 +127,13 @@ def test_a_refused_plan_for_the_nearer_box_only_narrows_the_first_postures_choic
     assert asked.count("first-posture-near") == 4  # every size tried, each refused
     first, nominal = read_plan(path.read_bytes()), read_plan((tmp_path / "nominal.bin").read_bytes())
     raised = read_plan((tmp_path / "first-posture-raised.bin").read_bytes())
-    pushed = read_plan((tmp_path / "first-posture-push.bin").read_bytes())
     scene = json.loads((repo_root / "data/scene.json").read_text())
     lifted = json.loads((tmp_path / "scene-first-posture-raised.json").read_text())
     # straight up from the expected place: nothing of the refused nearer box is left in it
     assert np.allclose(np.array(lifted["pivot"]) - np.array(scene["pivot"]),
                        planning.OTHERS_LIFT_M * np.array(scene["up"], float), atol=1e-9)
     left = np.array([n.startswith("l_") for n in Robot().actuated])
-    assert any(np.allclose(first["q"][0][left], p["q"][0][left], atol=1e-3) for p in (nominal, pushed, raised))
+    assert any(np.allclose(first["q"][0][left], p["q"][0][left], atol=1e-3) for p in (nominal, raised))
     assert np.allclose(first["q"][1:], nominal["q"][1:], atol=1e-3)
 
 

@@ -98,6 +98,7 @@ def test_forces_at_every_sample_match_an_independent_lp(planned):
         W = tr["mass"] * G
         pivot, com = np.array(tr["pivot"]), np.array(tr["com"])
         assert len(tr["t"]) > 250
+        landed = 0
         for k in range(len(tr["t"])):
             th = tr["theta"][k]
             ma, ia = inertial_wrench(tr, k)
@@ -118,9 +119,23 @@ def test_forces_at_every_sample_match_an_independent_lp(planned):
                 normals += fn
             gx, gy = tr["ground_force"][k]
             assert gy >= -1e-9 and abs(gx) <= mg * gy + 1e-9
-            assert np.abs(fsum).max() < 1e-6 and abs(tau) < 1e-6, (name, k, fsum, tau)
             best = lp_optimum(tr, k, m, mg)
+            if name == "target" and th >= tr["tumble_angle"] - 1e-6:
+                # landed (the post-roll): at rest, the table's resultant anywhere on the face the box
+                # landed on (from the pivot to the vertex before it, turned by the tumble), and the
+                # hands letting go of the LP's forces, which hold it up about the pivot alone
+                assert np.abs(fsum + ma).max() < 1e-6, (name, k, fsum)
+                v = np.array(tr["vertices"], float)
+                face = rot(v[(tr["pivot_index"] - 1) % len(v)] - pivot, tr["tumble_angle"])
+                x_cop = -tau / gy
+                assert min(face[0], 0.0) - 1e-9 <= x_cop <= max(face[0], 0.0) + 1e-9, (k, x_cop, face)
+                assert normals <= best + 1e-6, (name, k)
+                landed += 1
+                continue
+            assert np.abs(fsum).max() < 1e-6 and abs(tau) < 1e-6, (name, k, fsum, tau)
             assert normals == pytest.approx(best, rel=1e-6, abs=1e-7), (name, k)
+        if name == "target":
+            assert landed >= 40, "the 0.5 s post-roll at 100 Hz"
 
 
 def test_table_read_by_python_matches_the_report(planned, repo_root):
@@ -208,7 +223,8 @@ def test_unslowed_plan_reports_time_scale_one(planned):
     out, demo, _ = planned
     summary = json.loads((out / "report" / "summary.json").read_text())
     assert summary["time_scale"] == 1.0
-    assert summary["duration"] == pytest.approx(demo["trajectory"]["t"][-1] - demo["trajectory"]["t"][0])
+    assert summary["postroll_s"] == pytest.approx(0.5)
+    assert summary["duration"] == pytest.approx(demo["trajectory"]["t"][-1] - demo["trajectory"]["t"][0] + summary["postroll_s"])
 
 
 def test_too_fast_for_a_joint_is_slowed_and_says_why(repo_root, cli, tmp_path):

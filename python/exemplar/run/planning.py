@@ -110,18 +110,20 @@ def arm_joints(hand: str, names) -> list[int]:
 def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None = None) -> pathlib.Path:
     """A plan whose first posture the simulated robot starts in before the box
     is seen: row 0 of the plan for the expected place, with each arm taken from
-    whichever of four plans leaves it clearest of the box anywhere in the
-    placement range (range_clearance), on the expected place's IK branch: the
-    expected place's; a box `margin` nearer the hands of the contacts active
-    at the start (along their faces' outward normals), so that those hands
-    stand that far off and a box up to that much nearer does not start inside
-    them (the margin covers the placement range: first_posture_margin); the
-    box moved towards the robot, for the arms whose hands stand off above or
-    beside the box; and that box lifted OTHERS_LIFT_M. Those plans are only
-    places to wait in: one the planner refuses (or takes only part of the move
-    for) only narrows the choice. The plan for the box as seen then starts in
-    this posture (exemplar-plan --start-posture: its lead-in goes from here to
-    the plan's own first posture clear of the box).
+    whichever of its candidate plans leaves it clearest of the box anywhere in
+    the placement range (range_clearance), on the expected place's IK branch.
+    The arms of the contacts active at the start: the expected place's plan,
+    that for a box `margin` nearer their hands (along their faces' outward
+    normals), so that those hands stand that far off and a box up to that much
+    nearer does not start inside them (the margin covers the placement range:
+    first_posture_margin), or that for the expected box lifted OTHERS_LIFT_M.
+    Each other arm (its hand at the approach stand-off above or beside the
+    box): the expected place's plan, that for the box moved towards the robot,
+    or that for the nearer box lifted OTHERS_LIFT_M.
+    Those plans are only places to wait in: one the planner refuses (or takes
+    only part of the move for) only narrows the choice. The plan for the box
+    as seen then starts in this posture (exemplar-plan --start-posture: its
+    lead-in goes from here to the plan's own first posture clear of the box).
 
     Measured: a 3 cm margin on the whole plan (the old first posture) left the
     push hand 2.4 mm inside box-30x52 placed 4 cm along, 3 cm across, yawed
@@ -209,50 +211,65 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
     # 10 deg): the push plan is made for PUSH_MARGIN_FACTOR times the margin.
     # (Moving the nearer box as far along as the pushed one put the press
     # forearm back into the box: 36 mm on box-30x52, 81 mm on the hexagon.)
-    # The other arms (their hands at the approach stand-off above or beside the box) also wait
+    # The starting contacts' arms may also wait where the plan for the expected box lifted
+    # OTHERS_LIFT_M puts them: their hands that much higher, above a box placed towards them where
+    # the pushed box's plan could take only part of the margin.
+    up = np.array(scene["up"], float)
+    try:
+        lifted, m_lift = plan_moved(up, OTHERS_LIFT_M, "first-posture-lifted", same_branch(hands))
+    except RunError:
+        lifted, m_lift = nominal, 0.0
+    # The other arms (their hands at the approach stand-off above or beside the box) may wait
     # where a plan for the box moved towards the robot (against the tumble axis) by the range
     # across plus what the yaw swings its far end puts them, so that their forearms are clear of a
     # nearer box (measured: planned for the expected place, the press hand's forearm started 8.7 mm
     # inside box-30x52 placed 3 cm nearer and yawed 6 deg, and shoved it through the approach).
-    axis, up = np.array(scene["axis"], float), np.array(scene["up"], float)
-    try:
-        nearer, m_near = plan_moved(axis, across, "first-posture-near", same_branch(others or hands))
-    except RunError:  # as for the raised box below: a candidate place to wait, not the plan.
-        # Measured on seed 90417's campaign: the run was refused here for 14 of the 200 objects
-        # (waist torque or IK clearance along a plan for the nearer box that nobody executes).
-        nearer, m_near = nominal, 0.0
-    # and for that nearer box lifted OTHERS_LIFT_M, so that a hand standing off above its top
-    # face, and the forearm that reaches it over the near edge, are that much higher
-    lift = axis * m_near + up * OTHERS_LIFT_M
-    try:
-        raised, m_raised = plan_moved(lift / np.linalg.norm(lift), float(np.linalg.norm(lift)),
-                                      "first-posture-raised", same_branch(others or hands))
-    except RunError:  # only a place to wait in: no plan for it leaves the expected place's arm
-        raised, m_raised = nominal, 0.0
-    rise = m_raised / float(np.linalg.norm(lift))  # of the lift, what the robot took on the nominal branch
-    # Each arm from whichever of these plans leaves it clearest of the box anywhere in the
-    # placement range (range_clearance), the arms of the starting contacts too. Measured on the
-    # 200-object campaign, seed 1218: the other arms chosen by the clearance of the expected box
-    # and of the box m_near nearer only, the left forearm started 6-26 mm inside boxes placed 3-6 cm
-    # nearer (8 of the 28 failed runs); seed 90417: the push arm always from the plan for the pushed
-    # box, where that plan could take only half the margin, its hand started inside boxes placed
-    # 5-7 cm towards it in 3 runs (a 165 N shove in the simulator's first millisecond), where the
-    # expected place's plan (its push hand farther off at the start) would have left it clearer.
+    nearer, m_near, raised, m_raised, rise = nominal, 0.0, nominal, 0.0, 0.0
+    if others:
+        axis = np.array(scene["axis"], float)
+        try:
+            nearer, m_near = plan_moved(axis, across, "first-posture-near", same_branch(others))
+        except RunError:  # as for the raised box below: a candidate place to wait, not the plan.
+            # Measured on seed 90417's campaign: the run was refused here for 14 of the 200 objects
+            # (waist torque or IK clearance along a plan for the nearer box that nobody executes).
+            nearer, m_near = nominal, 0.0
+        # and for that nearer box lifted OTHERS_LIFT_M, so that a hand standing off above its top
+        # face, and the forearm that reaches it over the near edge, are that much higher
+        lift = axis * m_near + up * OTHERS_LIFT_M
+        try:
+            raised, m_raised = plan_moved(lift / np.linalg.norm(lift), float(np.linalg.norm(lift)),
+                                          "first-posture-raised", same_branch(others))
+        except RunError:  # only a place to wait in: no plan for it leaves the expected place's arm
+            raised, m_raised = nominal, 0.0
+        rise = m_raised / float(np.linalg.norm(lift))  # of the lift, what the robot took on the nominal branch
+    # Each arm from whichever of its candidate plans leaves it clearest of the box anywhere in the
+    # placement range (range_clearance): the starting contacts' arms from the expected place's plan,
+    # the pushed box's or the lifted box's, the others' from the expected place's, the nearer box's
+    # or the raised box's. Measured on the 200-object campaign, seed 1218: the other arms chosen by the clearance
+    # of the expected box and of the box m_near nearer only, the left forearm started 6-26 mm inside
+    # boxes placed 3-6 cm nearer (8 of the 28 failed runs); seed 90417: the push arm always from the
+    # plan for the pushed box, where that plan could take only half the margin, its hand started
+    # inside boxes placed 5-7 cm towards it in 3 runs (a 165 N shove in the simulator's first
+    # millisecond), where the expected place's plan (its push hand farther off at the start) would
+    # have left it clearer; with the lifted box's plan as well, those 3 runs succeed. Every arm
+    # from any of the plans (the push arm from the nearer box's, the press arm from the pushed
+    # box's) faulted 3 runs of seed 20261218 in the ARM approach (velocity and torque limits):
+    # arms from two plans made for boxes on opposite sides.
     robot = Robot()
     target = json.loads(pathlib.Path(args.target).read_text())["object"]
     tv, td = np.array(target["vertices"], float), float(target["depth"])
-    candidates = [("the expected place", nominal)]
-    if m_push > 0:
-        candidates.append((f"it {m_push * 100:.1f} cm towards the starting hand{'s' if len(hands) > 1 else ''}",
-                           pushed))
-    if m_near > 0:
-        candidates.append((f"it {m_near * 100:.1f} cm nearer the robot", nearer))
-    if m_raised > 0:
-        candidates.append((f"it {rise * m_near * 100:.1f} cm nearer and {rise * OTHERS_LIFT_M * 100:.1f} cm higher",
-                           raised))
+    expected = ("the expected place", nominal)
+    own = {h: [expected] + ([(f"it {m_push * 100:.1f} cm towards the starting hand{'s' if len(hands) > 1 else ''}",
+                               pushed)] if m_push > 0 else []) + (
+        [(f"it {m_lift * 100:.1f} cm higher", lifted)] if m_lift > 0 else []) for h in hands}
+    for h in others:
+        own[h] = [expected] + ([(f"it {m_near * 100:.1f} cm nearer the robot", nearer)] if m_near > 0 else []) + (
+            [(f"it {rise * m_near * 100:.1f} cm nearer and {rise * OTHERS_LIFT_M * 100:.1f} cm higher", raised)]
+            if m_raised > 0 else [])
     groups, notes = [], []
     for h in hands + others:
         idx = arm_joints(h, names)
+        candidates = own[h]
 
         def clear(source):
             q = nominal["q"][0].astype(float).copy()

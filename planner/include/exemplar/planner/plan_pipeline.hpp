@@ -46,6 +46,12 @@ struct PlanOptions {
   // joint-space ARM approach ends 6 cm off it instead of on it. 0: the plan starts with
   // the demonstration (exemplar-plan's default; python -m exemplar.run asks for 0.8 s).
   double preroll_s = 0.0;
+  // Time at the end of the plan, after the demonstrated motion, in which the box
+  // lies where it landed and the hands still on it let go of holding it up
+  // (landed_ramp_s): a demonstration's motion ends as the box lands, and a plan
+  // that ended there left the firmware holding the LP's last forces, which hold
+  // the box up about the pivot alone (boxes rocked on their new face at 5 Hz).
+  double postroll_s = 0.5;
   // Where the robot stands when the plan is loaded (joint vector in the robot's
   // order; empty: unknown). Given, the plan starts there: its pre-roll is
   // start_blend_s longer, and over that time the joints go to the plan's own
@@ -181,6 +187,7 @@ struct Plan {
   // from retiming on read it: the plan spans time_scale x the demonstration.
   double time_scale = 1.0;
   std::string time_scale_reason;
+  double postroll_s = 0.0;  // retiming: PlanOptions::postroll_s in whole samples, after the demonstrated motion
   double preroll_s = 0.0;  // retiming: PlanOptions::preroll_s (+ start_blend_s with a start posture) in whole samples; the demonstrated motion starts then
   size_t lead_in_samples = 0;  // of it, the lead-in from PlanOptions::start_q (0 without one): retiming decides, IK and gains read
   double lead_in_s = 0.0;      // the same in s
