@@ -142,6 +142,16 @@ def digest(items):
     return h.hexdigest()
 
 
+def logged_steps(path: pathlib.Path) -> list[int]:
+    """The steps of the sim_truth_t the simulator wrote to its --log-truth file (it loses none,
+    where a peer's multicast socket can drop datagrams on a loaded machine)."""
+    import lcm
+    if not path.exists():
+        return []
+    return sorted(int.from_bytes(ev.data[16:24], "big", signed=True)
+                  for ev in lcm.EventLog(str(path), "r") if ev.channel == "EXEMPLAR_SIM_TRUTH")
+
+
 def scenario_lockstep(ns, args):
     """One lockstep run; `order` sim-first or peer-first with a delay between."""
     steps, workdir = args["steps"], pathlib.Path(args["workdir"])
@@ -169,6 +179,7 @@ def scenario_lockstep(ns, args):
         "boxes": digest(peer.boxes), "n_boxes": len(peer.boxes),
         "commands": digest(peer.commands[k] for k in sorted(peer.commands)),
         "log": hashlib.sha256(log.read_bytes()).hexdigest() if log.exists() else None,
+        "logged_steps": logged_steps(log),
         "statuses": [s[1] for s in peer.statuses], "stderr": stderr.read_text(),
     }
 
@@ -318,7 +329,12 @@ def test_start_order_does_not_matter(plan_file, pushed_scenario, tmp_path):
     peer_first = run_in_netns("lockstep", dict(args, tag="peer-first", order="peer-first"))
     for r in (sim_first, peer_first):
         assert r["rc"] == 0, r["stderr"]
-        assert r["truth_steps"] == list(range(301))
+        # every step ran, in either order: the simulator's own truth log. (The peer's multicast
+        # copies are not the measure here: beside a fuzzer, one run's peer missed steps 183-274,
+        # large truth datagrams dropped from its receive buffer while it still answered each
+        # joint state; test_lockstep_is_bit_identical_for_the_same_scenario_and_commands checks delivery.)
+        assert r["logged_steps"] == list(range(301))
+        assert r["truth_steps"] and set(r["truth_steps"]) <= set(range(301))
     assert "waiting for the first joint_command_t" in sim_first["stderr"]
     assert sim_first["stderr"].index("waiting for") < sim_first["stderr"].index("first joint_command_t received")
     assert peer_first["statuses"][0] == 1 and 0 in peer_first["statuses"], "WAITING, then RUNNING"
