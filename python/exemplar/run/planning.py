@@ -160,7 +160,9 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
     def plan_moved(direction, size, name, accept=lambda plan: True):
         """Row 0 of the plan for the box moved `size` along `direction` (less if the robot cannot take
         it, or `accept` refuses the plan: the plan for the box as seen decides what it can do; this is
-        only where it waits); the nominal plan (moved 0) if no size will do."""
+        only where it waits); the nominal plan (moved 0) if no size will do: the planner refusing
+        every size (measured on seed 90417's campaign: 14 of 200 runs were once refused on a plan for
+        the nearer box that nobody executes) only narrows the first posture's choice."""
         for m in (size, 0.75 * size, 0.5 * size, 0.25 * size):
             sc = dict(scene, pivot=list(pivot + m * direction))  # the table moves with a box moved up
             sc["table_height"] = float(scene["table_height"] + m * float(np.dot(direction, scene["up"])))
@@ -171,8 +173,6 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
                 make_plan(chosen, args.target, out, plan_args + ["--scene", str(spath)], name=name, report=False)
                 plan = read_plan((out / f"{name}.bin").read_bytes())
             except RunError:
-                if m == 0.25 * size:
-                    raise
                 continue
             if accept(plan):
                 return plan, m
@@ -199,10 +199,7 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
     hands = sorted({c["hand"] for c in moved})
     others = sorted({c["hand"] for c in summary["contacts"]} - set(hands))
     along = np.sign(push[0]) * np.array(scene["plane_x"], float)
-    try:
-        pushed, m_push = plan_moved(along, PUSH_MARGIN_FACTOR * margin, "first-posture-push", same_branch(hands))
-    except RunError:  # a candidate place to wait, as the nearer and raised boxes' below
-        pushed, m_push = nominal, 0.0
+    pushed, m_push = plan_moved(along, PUSH_MARGIN_FACTOR * margin, "first-posture-push", same_branch(hands))
     # The waist stays as planned for the expected place (taking it from the
     # plan for the pushed box swung the press arm 40-60 mm into the hexagon),
     # and so the push arm's joints from that plan, on this waist, leave the push
@@ -215,10 +212,7 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
     # OTHERS_LIFT_M puts them: their hands that much higher, above a box placed towards them where
     # the pushed box's plan could take only part of the margin.
     up = np.array(scene["up"], float)
-    try:
-        lifted, m_lift = plan_moved(up, OTHERS_LIFT_M, "first-posture-lifted", same_branch(hands))
-    except RunError:
-        lifted, m_lift = nominal, 0.0
+    lifted, m_lift = plan_moved(up, OTHERS_LIFT_M, "first-posture-lifted", same_branch(hands))
     # The other arms (their hands at the approach stand-off above or beside the box) may wait
     # where a plan for the box moved towards the robot (against the tumble axis) by the range
     # across plus what the yaw swings its far end puts them, so that their forearms are clear of a
@@ -227,20 +221,12 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
     nearer, m_near, raised, m_raised, rise = nominal, 0.0, nominal, 0.0, 0.0
     if others:
         axis = np.array(scene["axis"], float)
-        try:
-            nearer, m_near = plan_moved(axis, across, "first-posture-near", same_branch(others))
-        except RunError:  # as for the raised box below: a candidate place to wait, not the plan.
-            # Measured on seed 90417's campaign: the run was refused here for 14 of the 200 objects
-            # (waist torque or IK clearance along a plan for the nearer box that nobody executes).
-            nearer, m_near = nominal, 0.0
+        nearer, m_near = plan_moved(axis, across, "first-posture-near", same_branch(others))
         # and for that nearer box lifted OTHERS_LIFT_M, so that a hand standing off above its top
         # face, and the forearm that reaches it over the near edge, are that much higher
         lift = axis * m_near + up * OTHERS_LIFT_M
-        try:
-            raised, m_raised = plan_moved(lift / np.linalg.norm(lift), float(np.linalg.norm(lift)),
-                                          "first-posture-raised", same_branch(others))
-        except RunError:  # only a place to wait in: no plan for it leaves the expected place's arm
-            raised, m_raised = nominal, 0.0
+        raised, m_raised = plan_moved(lift / np.linalg.norm(lift), float(np.linalg.norm(lift)),
+                                      "first-posture-raised", same_branch(others))
         rise = m_raised / float(np.linalg.norm(lift))  # of the lift, what the robot took on the nominal branch
     # Each arm from whichever of its candidate plans leaves it clearest of the box anywhere in the
     # placement range (range_clearance): the starting contacts' arms from the expected place's plan,
