@@ -14,6 +14,10 @@ namespace exemplar::sim {
 
 TruthLog::TruthLog(const std::string& path) : file_(std::make_unique<lcm::LogFile>(path, "w")) {
   if (!file_->good()) throw std::runtime_error("cannot create the truth log '" + path + "'");
+  sched_param caller{};
+  int policy = SCHED_OTHER;
+  if (pthread_getschedparam(pthread_self(), &policy, &caller) == 0 && policy == SCHED_FIFO && caller.sched_priority > 1)
+    writer_fifo_priority_ = caller.sched_priority - 1;
   writer_ = std::thread([this] { run(); });
 }
 
@@ -50,9 +54,16 @@ void TruthLog::close() {
 }
 
 void TruthLog::run() {
-  // Not the loop's SCHED_FIFO (inherited when --fifo set it first): the file can wait.
-  sched_param normal{};
-  (void)pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
+  // Under a SCHED_FIFO loop (--fifo) the writer runs SCHED_FIFO one level below it: the loop
+  // preempts it, and no normal-priority process can preempt it while it holds a lock the loop
+  // wants (the queue's mutex, the allocator's). As SCHED_OTHER beside a spinning process on
+  // the real-time CPU, a write() here took up to 0.55 ms of wall time; the steps that made
+  // the firmware fault joint_stale were slow elsewhere (LCM's publish; docs/realtime.md).
+  if (writer_fifo_priority_ > 0) {
+    sched_param below{};
+    below.sched_priority = writer_fifo_priority_;
+    (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &below);
+  }
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
     wake_.wait(lock, [this] { return closing_ || !queue_.empty(); });

@@ -59,6 +59,10 @@ class Refused(RunError):
         self.command, self.status, self.reason = command, status, status.last_refusal
 
 
+# The CPUs this process was given, before leave_cpu() narrows them for one run.
+ALLOWED_CPUS = sorted(os.sched_getaffinity(0))
+
+
 def realtime_cpu(choice: str) -> int | None:
     """--rt-cpu: the CPU that the firmware and the simulator share in real time, or None.
 
@@ -67,7 +71,7 @@ def realtime_cpu(choice: str) -> int | None:
     placement to the kernel. Why one shared CPU: docs/realtime.md (on a VM whose vCPUs
     the hypervisor pauses for ~2-15 ms, a pause of the simulator's vCPU alone starved
     the firmware of joint states; on one vCPU both stop together)."""
-    allowed = sorted(os.sched_getaffinity(0))
+    allowed = ALLOWED_CPUS
     if choice == "none":
         return None
     if choice == "auto":
@@ -79,6 +83,25 @@ def realtime_cpu(choice: str) -> int | None:
     if cpu not in allowed:
         raise RunError(2, f"--rt-cpu {cpu}: this process may run only on CPUs {allowed}")
     return cpu
+
+
+def leave_cpu(cpu: int) -> None:
+    """Moves every thread of this process off `cpu` (children started later inherit it).
+
+    The real-time pair's packets cross the kernel's loopback in softirq context, and part of
+    that work is deferred to the CPU's ksoftirqd thread, which is SCHED_OTHER: any
+    normal-priority process on the real-time CPU delays it by up to its time slice. Measured
+    with one spinning process pinned to that CPU: the firmware's commands and the simulator's
+    joint states reached their sockets 5-7 ms late in bursts, a joint-state publish took 2.9 ms
+    of wall time, and 4 of 50 real-time runs faulted joint_stale (docs/realtime.md)."""
+    others = set(ALLOWED_CPUS) - {cpu}
+    if not others:
+        return
+    for tid in os.listdir("/proc/self/task"):
+        try:
+            os.sched_setaffinity(int(tid), others)
+        except OSError:  # a thread that has just ended
+            pass
 
 
 class SimControl:
@@ -188,9 +211,12 @@ class Link(abc.ABC):
     rt_cpu: int | None = None  # chosen by choose_rt_cpu() in check(); None: the kernel places them
 
     def choose_rt_cpu(self) -> None:
-        """Real time: the CPU of --rt-cpu (realtime_cpu(); docs/realtime.md) for both parts."""
+        """Real time: the CPU of --rt-cpu (realtime_cpu(); docs/realtime.md) for both parts; this
+        process, and every process it starts after this, leaves that CPU to them."""
         if self.args.realtime:
             self.rt_cpu = realtime_cpu(getattr(self.args, "rt_cpu", "auto"))
+            if self.rt_cpu is not None:
+                leave_cpu(self.rt_cpu)
 
     def rt_cpu_args(self) -> list[str]:
         """`--cpu N` for exemplar-fw and exemplar-sim when a CPU was chosen (and says so once)."""
