@@ -93,6 +93,9 @@ void finish_plan(const PlanArgs& a, const Plan& plan, const Demonstration& demo,
   }
   std::fprintf(stderr, "  Eq 13: psi %.4f phi %.4f; critical point at %.3f s (demo %.3f s)\n", plan.retiming.psi,
                plan.retiming.phi, plan.target.t_critical, plan.example.t_critical);
+  if (plan.contact_shift_m != 0.0)
+    std::fprintf(stderr, "  contacts shifted %.1f cm along the pivot axis because %s\n", plan.contact_shift_m * 100,
+                 plan.contact_shift_reason.c_str());
   if (plan.time_scale != 1.0)
     std::fprintf(stderr, "  time scale %.3f: slowed to %.2f s because %s\n", plan.time_scale,
                  plan.retiming.duration * plan.time_scale, plan.time_scale_reason.c_str());
@@ -231,6 +234,13 @@ Runner add_plan_command(CLI::App& app) {
   cmd->add_option("--max-time-scale", a->options.max_time_scale,
                   "Largest uniform slow-down of a plan whose joints would exceed their velocity limits (dimensionless, >= 1)")
       ->check(CLI::Range(1.0, 10.0))->capture_default_str();
+  cmd->add_option("--max-contact-shift-m", a->options.max_contact_shift_m,
+                  "Where IK or a joint torque refuses, m the hands may move together along the pivot axis, across "
+                  "the face, from where the demonstration put them (0: never)")
+      ->check(CLI::Range(0.0, 0.5))->capture_default_str();
+  cmd->add_option("--contact-shift-step-m", a->options.contact_shift_step_m,
+                  "m between the shifts tried, nearest first, towards the robot first")
+      ->check(CLI::Range(0.001, 0.5))->capture_default_str();
   cmd->add_flag("--arm-clearance,!--no-arm-clearance", a->options.arm_clearance,
                 "IK keeps the arms 1 cm out of the box (default on)");
   cmd->add_flag("--quasistatic{false}", a->options.box_dynamics,

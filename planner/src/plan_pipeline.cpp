@@ -615,7 +615,7 @@ void plan_stage::arm_motion(const PlanInputs& in, const PlanOptions& opt, Plan& 
       const Vec2 rel = rotate(tg.points[c] - tg.object->pivot(), tg.theta[k]);
       const Vec2 outward = -rotate(tg.normals[c], tg.theta[k]);
       const double off = radius + standoff(plan.windows[c], tg.t[k], tg.t.back(), opt);
-      const Eigen::Vector3d p = scene.to_world(rel + off * outward, demo.contacts[c].lateral * depth_scale);
+      const Eigen::Vector3d p = scene.to_world(rel + off * outward, demo.contacts[c].lateral * depth_scale + opt.contact_shift_m);
       const bool carried = opt.carry_hands && is_active(plan.windows[c], tg.t[k]);
       const Eigen::Vector3d normal = scene.dir_to_world(outward).normalized();
       if (plan.hand_of[c] == 0) {
@@ -832,10 +832,35 @@ PlanOptions slowed_options(PlanOptions o, double scale) {
   return o;
 }
 
-}  // namespace
+// The shifts to try after the demonstrated place (PlanOptions::max_contact_shift_m):
+// step, -step, 2 step, ... with the sign that moves the hands towards the robot's
+// base (the world origin) first, each keeping every hand's sphere inside the face.
+std::vector<double> contact_shifts(const Demonstration& demo, const Target& target, const RobotModel& robot,
+                                   const Scene& scene, const PlanOptions& opt) {
+  std::vector<double> out;
+  if (opt.max_contact_shift_m <= 0 || opt.contact_shift_step_m <= 0) return out;
+  const double depth_scale = target.object.depth / demo.object.depth;
+  double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+  const double room = 0.5 * target.object.depth - robot.hand_radius() - opt.contact_shift_margin_m;
+  for (const DemoContact& c : demo.contacts) {
+    const double l = c.lateral * depth_scale;
+    lo = std::max(lo, -room - l);
+    hi = std::min(hi, room - l);
+  }
+  const double towards = scene.axis.dot(-scene.pivot) >= 0 ? 1.0 : -1.0;
+  const int steps = static_cast<int>(std::floor(opt.max_contact_shift_m / opt.contact_shift_step_m + 1e-9));
+  for (int i = 1; i <= steps; ++i)
+    for (double sign : {towards, -towards}) {
+      const double d = sign * i * opt.contact_shift_step_m;
+      if (d >= lo - 1e-9 && d <= hi + 1e-9) out.push_back(d);
+    }
+  return out;
+}
 
-Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel& robot, const Scene& scene,
-               const PlanOptions& opt) {
+// One plan at opt.contact_shift_m; shift_reason goes into Plan::contact_shift_reason. (A Plan
+// points into itself, ForceTrack::object: it is returned, never moved, so that those stay.)
+Plan make_plan_at(const Demonstration& demo, const Target& target, const RobotModel& robot, const Scene& scene,
+                  const PlanOptions& opt, const std::string& shift_reason = {}) {
   using Stage = void (*)(const PlanInputs&, const PlanOptions&, Plan&);
   static const std::pair<const char*, Stage> kStages[] = {
       {"regions", plan_stage::regions}, {"retiming", plan_stage::retiming}, {"forces", plan_stage::forces},
@@ -877,7 +902,40 @@ Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel
   }
   const PlanOptions paced = slowed_options(opt, plan.time_scale);
   for (size_t i = 4; i < 6; ++i) timed(kStages[i].first, kStages[i].second, plan.time_scale == 1.0 ? opt : paced);
+  plan.contact_shift_m = opt.contact_shift_m;
+  plan.contact_shift_reason = shift_reason;
   return plan;
+}
+
+}  // namespace
+
+Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel& robot, const Scene& scene,
+               const PlanOptions& opt) {
+  auto shiftable = [](const PlanError& e) { return e.check() == "ik" || e.check() == "joint torque"; };
+  try {
+    return make_plan_at(demo, target, robot, scene, opt);
+  } catch (const PlanError& first) {
+    if (!shiftable(first)) throw;
+    const std::vector<double> shifts = contact_shifts(demo, target, robot, scene, opt);
+    std::string last;
+    for (double d : shifts) {
+      PlanOptions shifted = opt;
+      shifted.contact_shift_m = opt.contact_shift_m + d;
+      try {
+        return make_plan_at(demo, target, robot, scene, shifted, first.what());
+      } catch (const PlanError& e) {  // whatever refuses a shift (e.g. a joint velocity), the next may plan
+        last = e.what();
+      }
+    }
+    if (shifts.empty()) throw;
+    std::ostringstream s;
+    s.precision(3);
+    const std::string what = first.what();
+    s << what.substr(first.check().size() + 2) << "; with the hands shifted up to "
+      << std::abs(shifts.back()) * 100 << " cm across the face (--max-contact-shift-m " << opt.max_contact_shift_m
+      << "): " << last;
+    throw PlanError(first.check(), s.str());
+  }
 }
 
 }  // namespace exemplar

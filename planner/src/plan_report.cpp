@@ -179,6 +179,9 @@ Json plan_summary_json(const Plan& plan, const RobotModel& robot) {
           {"lead_in_s", plan.lead_in_s},  // s of it in which the joints come from the start posture (--start-posture)
           {"lead_in_lift_m", plan.lead_in_lift_m},  // its via posture's hands this much higher (0: straight)
           {"lead_in_clearance_m", plan.lead_in_clearance_m},  // the arms' and hands' least gap from the box over it
+          {"contact_shift_m", plan.contact_shift_m},
+          {"contact_shift_reason", plan.contact_shift_m == 0.0 ? "the hands where the demonstration put them across the face"
+                                                               : plan.contact_shift_reason},
           {"time_scale", plan.time_scale},
           {"time_scale_reason", plan.time_scale == 1.0 ? "every joint within its velocity limit at the demonstration's pace"
                                                        : plan.time_scale_reason},

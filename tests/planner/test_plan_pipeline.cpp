@@ -257,6 +257,54 @@ TEST(PlanPipeline, APostRollHoldsTheLandedBoxAfterTheMotion) {
       EXPECT_NEAR(plan.target.forces[k].normal[c], bare.target.forces[k].normal[c], 1e-6) << "t " << plan.target.t[k];
 }
 
+TEST(PlanPipeline, AContactShiftMovesOnlyTheHandsAlongThePivotAxis) {
+  // PlanOptions::contact_shift_m: both hand targets move by it along the scene's
+  // axis at every sample; the planar stages (regions, timing, forces) are untouched.
+  PlanOptions shifted, plain;
+  shifted.contact_shift_m = 0.01;
+  shifted.max_contact_shift_m = plain.max_contact_shift_m = 0.0;
+  const Target target = target_file("box-30x52.json");
+  const auto& sh = test::shipped();
+  const Plan a = make_plan(sh.demo, target, sh.robot, sh.scene, plain);
+  const Plan b = make_plan(sh.demo, target, sh.robot, sh.scene, shifted);
+  EXPECT_EQ(a.contact_shift_m, 0.0);
+  EXPECT_EQ(b.contact_shift_m, 0.01);
+  ASSERT_EQ(a.hand_targets.size(), b.hand_targets.size());
+  for (size_t k = 0; k < a.hand_targets.size(); ++k) {
+    EXPECT_LT((b.hand_targets[k].right - a.hand_targets[k].right - 0.01 * sh.scene.axis).norm(), 1e-12) << k;
+    EXPECT_LT((b.hand_targets[k].left - a.hand_targets[k].left - 0.01 * sh.scene.axis).norm(), 1e-12) << k;
+    for (size_t c = 0; c < a.target.points.size(); ++c)
+      EXPECT_EQ(a.target.forces[k].normal[c], b.target.forces[k].normal[c]) << k;
+  }
+}
+
+TEST(PlanPipeline, AnIkRefusalIsPlannedAgainWithTheHandsShiftedAcrossTheFace) {
+  // box-30x52 placed 6 cm nearer the robot than the scene expects: with the hands
+  // where the demonstration put them the left forearm cannot keep clear of the box;
+  // shifted along the pivot axis by at most max_contact_shift_m it can.
+  const auto& sh = test::shipped();
+  Scene nearer = sh.scene;
+  nearer.pivot += 0.06 * sh.scene.axis;
+  const Target target = target_file("box-30x52.json");
+  PlanOptions fixed;
+  fixed.max_contact_shift_m = 0.0;
+  try {
+    make_plan(sh.demo, target, sh.robot, nearer, fixed);
+    ADD_FAILURE() << "planned without a shift: the case no longer tests the retry";
+  } catch (const PlanError& e) {
+    EXPECT_EQ(e.check(), "ik") << e.what();
+  }
+  const PlanOptions opt;
+  const Plan plan = make_plan(sh.demo, target, sh.robot, nearer, opt);
+  EXPECT_NE(plan.contact_shift_m, 0.0);
+  EXPECT_LE(std::abs(plan.contact_shift_m), opt.max_contact_shift_m + 1e-12);
+  EXPECT_EQ(plan.contact_shift_reason.rfind("ik: ", 0), 0u) << plan.contact_shift_reason;
+  // every hand stays on its face: |lateral| within half the depth less the sphere and the margin
+  const double room = 0.5 * target.object.depth - sh.robot.hand_radius() - opt.contact_shift_margin_m;
+  for (const auto& c : sh.demo.contacts)
+    EXPECT_LE(std::abs(c.lateral * target.object.depth / sh.demo.object.depth + plan.contact_shift_m), room + 1e-9);
+}
+
 TEST(PlanPipeline, HandsLetTheLandedBoxStandOnItsNewFace) {
   // Once the box has landed (box-30x52 as the demonstrated motion ends, then
   // the post-roll; box-wide earlier, as Eq 13's retiming reaches the tumble

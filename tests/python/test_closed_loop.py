@@ -182,5 +182,8 @@ def test_real_time_run_succeeds_and_reports_its_timing(repo_root, tmp_path):
     r, result = run(repo_root, "box-30x52", tmp_path / "rt", "--realtime")
     timing = result["timing"] if result else {}
     print(f"real-time run: {timing}")  # the numbers go to make bench too
-    assert r.returncode == 0 and result["success"], failed(result) if result else r.stderr[-800:]
+    # A failure here says what the run saw: its log's tail, and the simulator's own account.
+    sim_log = (tmp_path / "rt" / "sim.log").read_text()[-600:] if (tmp_path / "rt" / "sim.log").exists() else ""
+    assert r.returncode == 0 and result["success"], \
+        f"{failed(result) if result else ''}\n--- exemplar.run:\n{r.stderr[-1500:]}\n--- sim.log:\n{sim_log}"
     assert timing["cycles"] > 3000 and np.isfinite(timing["period_max_error_us_median"])

@@ -248,3 +248,35 @@ def test_too_fast_for_a_joint_is_slowed_and_says_why(repo_root, cli, tmp_path):
                         "--max-time-scale", "1"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2
     assert "no plan: joint velocity: l_shoulder_yaw needs 5.4" in r.stderr and "(limit 5)" in r.stderr
+
+
+def test_unshifted_plan_reports_contact_shift_zero(planned):
+    out, _, _ = planned
+    summary = json.loads((out / "report" / "summary.json").read_text())
+    assert summary["contact_shift_m"] == 0.0
+    assert "where the demonstration put them" in summary["contact_shift_reason"]
+
+
+def test_a_box_too_near_for_the_arms_is_planned_with_the_hands_shifted_and_says_why(repo_root, cli, tmp_path):
+    # box-30x52 placed 8 cm nearer the robot than the scene expects (vision would say so):
+    # with the hands where the demonstration put them the waist needs more torque than
+    # its limit; 2 cm along the pivot axis, across the face, it plans (--max-contact-shift-m).
+    scene = json.loads((repo_root / "data" / "scene.json").read_text())
+    scene["pivot"] = [p + 0.08 * a for p, a in zip(scene["pivot"], scene["axis"])]
+    (tmp_path / "scene.json").write_text(json.dumps(scene))
+    demo, target = repo_root / "data" / "demonstration.json", repo_root / "data" / "targets" / "box-example.json"
+    base = [str(cli), "plan", str(demo), str(target), "--scene", str(tmp_path / "scene.json"), "--no-plots"]
+    r = subprocess.run(base + ["-o", str(tmp_path / "plan.bin"), "--report", str(tmp_path / "report")],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((tmp_path / "report" / "summary.json").read_text())
+    assert 0 < abs(summary["contact_shift_m"]) <= 0.02 + 1e-12
+    assert summary["contact_shift_reason"].startswith("joint torque: waist_roll needs")
+    assert f"contacts shifted {summary['contact_shift_m'] * 100:.1f} cm along the pivot axis because joint torque" in r.stderr
+    r = subprocess.run(base + ["-o", str(tmp_path / "fixed.bin"), "--max-contact-shift-m", "0"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "no plan: joint torque: waist_roll needs" in r.stderr and "shifted" not in r.stderr
+    assert not (tmp_path / "fixed.bin").exists()
+    r = subprocess.run(base + ["-o", str(tmp_path / "short.bin"), "--max-contact-shift-m", "0.005",
+                               "--contact-shift-step-m", "0.005"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "with the hands shifted up to 0.5 cm across the face" in r.stderr, r.stderr

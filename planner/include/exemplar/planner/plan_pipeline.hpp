@@ -125,6 +125,22 @@ struct PlanOptions {
   // either; slower still, the box lingers near its critical point, where the
   // plan holds it balanced, and a run's time budget grows with s.
   double max_time_scale = 2.0;
+  // Where the plan with the hands at their demonstrated places across the face
+  // (Demonstration lateral, scaled to the target's depth) is refused for IK or
+  // joint torque, make_plan moves both hands together along the pivot axis,
+  // in steps of contact_shift_step_m up to this, towards the robot's base
+  // first, and takes the first shift that plans; 0 never shifts. The planar
+  // regions and forces do not depend on it: the hands keep their separation,
+  // and each sphere stays contact_shift_margin_m inside the face.
+  // Measured (campaign seed 777123, 9 objects refused only as seen, the box
+  // placed 4-7.5 cm nearer or farther than expected, each planning with a
+  // shift; two series, steps of 1 and 2 cm): the runs shifted 1-2 cm succeeded
+  // in 9 of 10, those shifted 3-4 cm in 3 of 8 (hand slip, force bound: the
+  // planar plan does not see the moments of hands off the mid-plane). Hence 2 cm.
+  double max_contact_shift_m = 0.02;
+  double contact_shift_step_m = 0.01;
+  double contact_shift_margin_m = 0.01;
+  double contact_shift_m = 0.0;  // the shift to plan with (make_plan sets it; a caller may fix it with max 0)
 };
 
 // A plan that cannot be made: `check` names what failed ("ground role",
@@ -187,6 +203,11 @@ struct Plan {
   // from retiming on read it: the plan spans time_scale x the demonstration.
   double time_scale = 1.0;
   std::string time_scale_reason;
+  // make_plan: how far both hands were moved along the pivot axis from their
+  // demonstrated places (PlanOptions::max_contact_shift_m; m, + towards the
+  // scene's axis), and the refusal without it (empty at 0).
+  double contact_shift_m = 0.0;
+  std::string contact_shift_reason;
   double postroll_s = 0.0;  // retiming: PlanOptions::postroll_s in whole samples, after the demonstrated motion
   double preroll_s = 0.0;  // retiming: PlanOptions::preroll_s (+ start_blend_s with a start posture) in whole samples; the demonstrated motion starts then
   size_t lead_in_samples = 0;  // of it, the lead-in from PlanOptions::start_q (0 without one): retiming decides, IK and gains read
@@ -217,8 +238,11 @@ JointSpeed fastest_joint(const RobotModel& robot, const Plan& plan);
 
 // All stages. Where the arm motion breaks a joint velocity limit, the stages
 // from retiming on run again slowed by a uniform time scale (Plan::time_scale,
-// at most PlanOptions::max_time_scale). Throws InputError for bad input and
-// PlanError when no plan exists.
+// at most PlanOptions::max_time_scale). Where IK or a joint torque refuses,
+// all run again with the hands shifted across the face (Plan::contact_shift_m,
+// at most PlanOptions::max_contact_shift_m). Throws InputError for bad input
+// and PlanError when no plan exists (the refusal with the hands where the
+// demonstration put them, and the last shift's).
 Plan make_plan(const Demonstration& demo, const Target& target, const RobotModel& robot, const Scene& scene,
                const PlanOptions& options = {});
 
