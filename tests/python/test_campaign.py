@@ -39,15 +39,14 @@ SUCCESS_OF_PLANNED_MIN = 1.0  # of the planned runs, the fraction that succeeds 
 # first posture clear of the whole placement range, chosen per arm among plans that only say where
 # to wait, the table's edge holding an overhanging box, the plan's lead-in from the first posture,
 # the landed box let go in a 0.5 s post-roll, the hands shifted up to 2 cm across the face where
-# IK or a joint torque refuses): 18 of 20 planned (refused: obj-0004 by IK clearance where vision
-# saw it, one by every strategy's ground role); of the 18, 16 succeeded (obj-0019's hand slip;
-# obj-0005 over the force bound by 1.009x, 81.4 of 80.6 N, its first posture now from a shifted
-# plan). Before the shift: 17 planned (obj-0017 refused for waist torque), 16 succeeded. Before
-# the post-roll and the first posture's per-arm choice: 16 planned, 15 succeeded; before the
-# lead-in: 15 planned, 12 of them succeeded (3 over the force bound).
+# IK or a joint torque refuses the executed plan): 18 of 20 planned (refused: obj-0004 by IK
+# clearance where vision saw it, one by every strategy's ground role); of the 18, 17 succeeded
+# (the failure: obj-0019's hand slip). Before the shift: 17 planned (obj-0017 refused for waist
+# torque), 16 succeeded. Before the post-roll and the first posture's per-arm choice: 16 planned,
+# 15 succeeded; before the lead-in: 15 planned, 12 of them succeeded (3 over the force bound).
 PLANNED_FLOOR = 0.85
-SUCCESS_OF_PLANNED_FLOOR = 0.83
-MEASURED = "18/20 planned, 16 of the 18 succeeded (seed 1, data/strategies)"
+SUCCESS_OF_PLANNED_FLOOR = 0.88
+MEASURED = "18/20 planned, 17 of the 18 succeeded (seed 1, data/strategies)"
 # The campaign's default DEMO: the strategy library (data/strategies).
 LIBRARY_IN_USE = DEFAULT_DEMO.is_dir() or DEFAULT_DEMO.name == "library.json"
 SHAPE_ONLY = {"ground role", "empty region"}  # refusals of the region stage: by the object's shape and mu_hand alone

@@ -137,6 +137,28 @@ def test_a_refused_plan_for_the_nearer_box_only_narrows_the_first_postures_choic
     assert np.allclose(first["q"][1:], nominal["q"][1:], atol=1e-3)
 
 
+def test_only_the_plans_the_run_executes_may_shift_the_hands_across_the_face(repo_root, tmp_path, monkeypatch):
+    """The planner's contact shift (--max-contact-shift-m) cures a refused plan; the first posture's
+    candidates for moved boxes are planned without it, the next smaller move standing in, so that a
+    user's own --max-contact-shift-m is replaced there, not repeated (the planner refuses it twice)."""
+    real = planning.make_plan
+    asked = {}
+
+    def recording(demo, target, out, extra=(), name="plan", report=True):
+        asked[name] = list(extra)
+        return real(demo, target, out, extra, name=name, report=report)
+    monkeypatch.setattr(planning, "make_plan", recording)
+    args = types.SimpleNamespace(demo=str(repo_root / "data/demonstration.json"),
+                                 target=str(repo_root / "data/targets/box-30x52.json"),
+                                 scene=str(repo_root / "data/scene.json"))
+    planning.clear_first_posture(args, tmp_path, ["--max-contact-shift-m=0.03"])
+    helpers = {n: a for n, a in asked.items() if n.startswith("first-posture-")}
+    assert helpers and all(a.count("--max-contact-shift-m") == 1 and a[a.index("--max-contact-shift-m") + 1] == "0"
+                           and "--max-contact-shift-m=0.03" not in a for a in helpers.values()), helpers
+    nominal = [a for n, a in asked.items() if not n.startswith("first-posture-")]
+    assert nominal and all("--max-contact-shift-m=0.03" in a for a in nominal), asked
+
+
 def corner_scenario(path, along, across, yaw_deg):
     path.write_text(json.dumps({"format": "exemplar-sim-scenario", "version": 1, "seed": 1,
                                 "description": f"box {along * 100:+.0f} cm along, {across * 100:+.0f} cm across, "

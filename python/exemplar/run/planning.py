@@ -107,6 +107,19 @@ def arm_joints(hand: str, names) -> list[int]:
     return [i for i, n in enumerate(names) if n.startswith(prefix)]
 
 
+def without_option(argv: list[str], name: str) -> list[str]:
+    """argv without option `name` and its value (`name V` or `name=V`)."""
+    out, skip = [], False
+    for a in argv:
+        if skip:
+            skip = False
+        elif a == name:
+            skip = True
+        elif not a.startswith(name + "="):
+            out.append(a)
+    return out
+
+
 def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None = None) -> pathlib.Path:
     """A plan whose first posture the simulated robot starts in before the box
     is seen: row 0 of the plan for the expected place, with each arm taken from
@@ -157,6 +170,8 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
         return path
     pivot = np.array(scene["pivot"], float)
 
+    unshifted = without_option(plan_args, "--max-contact-shift-m") + ["--max-contact-shift-m", "0"]
+
     def plan_moved(direction, size, name, accept=lambda plan: True):
         """Row 0 of the plan for the box moved `size` along `direction` (less if the robot cannot take
         it, or `accept` refuses the plan: the plan for the box as seen decides what it can do; this is
@@ -170,7 +185,12 @@ def clear_first_posture(args, out: pathlib.Path, plan_args, margin: float | None
             spath.write_text(json.dumps(sc, indent=1) + "\n")
             try:
                 # the chosen strategy's own demonstration: the first posture is that strategy's
-                make_plan(chosen, args.target, out, plan_args + ["--scene", str(spath)], name=name, report=False)
+                # Without the planner's contact shift: where a plan for the moved box needs the hands
+                # shifted across the face, the next smaller move is where to wait. Shifted, the push
+                # arm's candidate for a box 12.4 cm towards it (instead of 6.2 cm) was 49 mm inside the
+                # placement range, the arm waited as planned for the expected place instead, and a box
+                # placed 5.7 cm towards it met the hand at 173 N as the simulator started (seed 777123).
+                make_plan(chosen, args.target, out, unshifted + ["--scene", str(spath)], name=name, report=False)
                 plan = read_plan((out / f"{name}.bin").read_bytes())
             except RunError:
                 continue
