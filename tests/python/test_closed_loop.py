@@ -175,7 +175,10 @@ def test_a_corrupt_plan_upload_is_never_armed(repo_root, tmp_path, ns):
 # Real time with the firmware's default stale limit (3 cycles), as a user runs it: the
 # firmware and the simulator share one CPU (exemplar.run --rt-cpu auto; docs/realtime.md).
 # Load tolerated: measured beside one spinning process per core plus compile jobs (load
-# average 8 on 2 vCPUs): 10 of 10 runs succeeded.
+# average 8 on 2 vCPUs): 10 of 10 runs succeeded. Not tolerated: another process pinned to the
+# real-time CPU (4 of 50 runs faulted joint_stale, docs/realtime.md); since the host leaves that
+# CPU to the pair (2026-12-25), 16 of 16 runs beside one spinning process per core and 5 of 5
+# of this test beside a 2-job campaign succeeded.
 
 
 def test_real_time_run_succeeds_and_reports_its_timing(repo_root, tmp_path):
