@@ -255,7 +255,8 @@ def scenario_paused(ns, args):
     os.kill(pid, signal.SIGCONT)
     peer.spin(30, until=lambda: sim.poll() is not None)
     rc = finish(sim)
-    return {"rc": rc, "stderr": stderr.read_text(), "limp_statuses": [m for _, state, m in peer.statuses if state == 2]}
+    return {"rc": rc, "stderr": stderr.read_text(), "limp_statuses": [m for _, state, m in peer.statuses if state == 2],
+            "answered_steps": sorted(peer.commands)}
 
 
 # ----------------------------------------------------------------------------- pytest side
@@ -384,4 +385,14 @@ def test_real_time_a_pause_of_the_whole_machine_is_not_a_missing_command(plan_fi
     assert r["rc"] == 0, r["stderr"]
     slipped = re.search(r"([0-9.]+) ms of wall time slipped", r["stderr"])
     assert slipped and float(slipped.group(1)) >= 250, r["stderr"]
-    assert "robot limp" not in r["stderr"] and not r["limp_statuses"], r["stderr"]
+    # The peer is a Python process: where it answered no state for 100 steps of its own (seen once
+    # in a fresh clone's test-all beside a fuzzer: limp until step 758) the simulator rightly goes
+    # limp. What must not happen is a limp that the pause itself causes: the peer answering every
+    # step around it, the simulator limp on waking.
+    steps = r["answered_steps"]
+    silences = [(a, b) for a, b in zip(steps, steps[1:]) if b - a >= 100]
+    after_pause = [(a, b) for a, b in silences if a > 200 + 5]
+    if "robot limp" in r["stderr"] or r["limp_statuses"]:
+        episodes = re.search(r"(\d+) limp episodes", r["stderr"])
+        assert after_pause and episodes and int(episodes.group(1)) <= len(after_pause), \
+            f"limp without a silence of the peer after the pause (silences {silences}):\n{r['stderr']}"
