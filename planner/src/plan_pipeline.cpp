@@ -843,7 +843,7 @@ std::vector<double> contact_shifts(const Demonstration& demo, const Target& targ
   double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
   const double room = 0.5 * target.object.depth - robot.hand_radius() - opt.contact_shift_margin_m;
   for (const DemoContact& c : demo.contacts) {
-    const double l = c.lateral * depth_scale;
+    const double l = c.lateral * depth_scale + opt.contact_shift_m;  // where the caller already put it
     lo = std::max(lo, -room - l);
     hi = std::min(hi, room - l);
   }
