@@ -14,10 +14,6 @@ namespace exemplar::sim {
 
 TruthLog::TruthLog(const std::string& path) : file_(std::make_unique<lcm::LogFile>(path, "w")) {
   if (!file_->good()) throw std::runtime_error("cannot create the truth log '" + path + "'");
-  sched_param caller{};
-  int policy = SCHED_OTHER;
-  if (pthread_getschedparam(pthread_self(), &policy, &caller) == 0 && policy == SCHED_FIFO && caller.sched_priority > 1)
-    writer_fifo_priority_ = caller.sched_priority - 1;
   writer_ = std::thread([this] { run(); });
 }
 
@@ -59,10 +55,12 @@ void TruthLog::run() {
   // wants (the queue's mutex, the allocator's). As SCHED_OTHER beside a spinning process on
   // the real-time CPU, a write() here took up to 0.55 ms of wall time; the steps that made
   // the firmware fault joint_stale were slow elsewhere (LCM's publish; docs/realtime.md).
-  if (writer_fifo_priority_ > 0) {
-    sched_param below{};
-    below.sched_priority = writer_fifo_priority_;
-    (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &below);
+  // The thread starts with the loop's policy (inherited at creation): one level down from it.
+  sched_param p{};
+  int policy = SCHED_OTHER;
+  if (pthread_getschedparam(pthread_self(), &policy, &p) == 0 && policy == SCHED_FIFO && p.sched_priority > 1) {
+    --p.sched_priority;
+    (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
   }
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {

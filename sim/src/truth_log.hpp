@@ -48,7 +48,6 @@ class TruthLog {
   std::deque<Event> queue_;
   std::vector<std::vector<uint8_t>> spare_;  // written events' buffers, reused by write()
   bool closing_ = false;
-  int writer_fifo_priority_ = 0;  // 0: the writer keeps the caller's normal scheduling
   std::thread writer_;
 };
 
